@@ -3,7 +3,7 @@ from enum import IntEnum
 
 from .schema_types import Field, MessageSpec, SettingSpec
 
-SCHEMA_HASH = 0xA2B7EFED
+SCHEMA_HASH = 0xC2EB431B
 PROTOCOL_VERSION = 1
 MAX_CHANNELS = 8
 MAX_PAYLOAD = 64
@@ -123,5 +123,8 @@ SETTINGS = {
     'exhaust_valve': SettingSpec('exhaust_valve', 23, False, '1', 0.0, 0.0, 1.0, '1 when each channel has a second (2/2 exhaust) valve so it can hold pressure.'),
     'filter_tau': SettingSpec('filter_tau', 24, False, 's', 0.002, 0.0, 0.5, 'Time constant of the first-order pressure filter.'),
     'pump_idle': SettingSpec('pump_idle', 25, False, 's', 2.0, 0.0, 600.0, 'Without a supply sensor: pump stops this long after the last channel stopped demanding air.'),
+    'supply_zero': SettingSpec('supply_zero', 26, False, '1', 0.04, 0.0, 0.5, 'Supply sensor output at 0 Pa gauge, as a fraction of its supply (MPX5700GP: 0.04).'),
+    'supply_slope': SettingSpec('supply_slope', 27, False, '1/Pa', 1.2858e-06, 1e-08, 0.001, 'Supply sensor output per pascal as a fraction of its supply (MPX5700GP: 0.0012858 per kPa).'),
+    'pump_duty': SettingSpec('pump_duty', 28, False, '1', 1.0, 0.0, 1.0, 'Pump MOSFET PWM duty while the pump runs.'),
 }
 SETTINGS_BY_ID = {s.id: s for s in SETTINGS.values()}

@@ -1,0 +1,29 @@
+"""Helpers shared by the board commands: opening the device, reading channel and pressure arguments."""
+from __future__ import annotations
+
+from ..client import Device
+from ..errors import SoftgripError
+from ..transport import find_port
+
+
+# Opens the board named by --port (or the single attached Mega) and checks its identity.
+def open_device(args, timeout: float = 5.0) -> Device:
+    return Device.open(find_port(args.port), baud=args.baud, timeout=timeout)
+
+
+# Reads a channel argument: "all" or 1..n (checked against the board later).
+def channel_arg(text: str):
+    if text.lower() == "all":
+        return "all"
+    try:
+        ch = int(text)
+    except ValueError:
+        raise SoftgripError(f"channel must be a number from 1 or 'all', not {text!r}") from None
+    if ch < 1:
+        raise SoftgripError(f"channel must be a number from 1 or 'all', not {text!r}")
+    return ch
+
+
+# The channels an argument names, as a list of 1-based numbers.
+def channel_list(dev: Device, ch) -> list[int]:
+    return list(range(1, dev.channels + 1)) if ch in (None, "all") else [ch]

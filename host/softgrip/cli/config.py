@@ -1,0 +1,99 @@
+"""`softgrip config get|set|save|reset`: the board's persistent settings."""
+from __future__ import annotations
+
+from .. import protocol as P
+from ..errors import SoftgripError
+from ..units import parse_quantity, PRESSURE, TIME, FREQUENCY
+from ._common import channel_arg, open_device
+
+_UNITS = {"Pa": (PRESSURE, "Pa"), "s": (TIME, "s"), "Hz": (FREQUENCY, "Hz")}
+
+
+def register(sub) -> None:
+    p = sub.add_parser("config", help="read and change the board's settings")
+    cs = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    g = cs.add_parser("get", help="show one setting, or all of them")
+    g.add_argument("name", nargs="?")
+    g.add_argument("channel", nargs="?", type=channel_arg)
+    g.set_defaults(func=cmd_get)
+    s = cs.add_parser("set", help="change a setting in RAM (add --save to keep it)")
+    s.add_argument("name")
+    s.add_argument("value", help="number, with a unit for pressures, times and rates (e.g. 600kPa, 4ms, 50Hz)")
+    s.add_argument("channel", nargs="?", type=channel_arg, help="for per-channel settings: 1..n or all")
+    s.add_argument("--save", action="store_true", help="also write the settings to EEPROM")
+    s.set_defaults(func=cmd_set)
+    cs.add_parser("save", help="write the settings to EEPROM").set_defaults(func=cmd_save)
+    cs.add_parser("reset", help="load the defaults (add --save to keep them)").set_defaults(func=cmd_reset)
+    cs.choices["reset"].add_argument("--save", action="store_true")
+
+
+def _spec(name: str):
+    spec = P.SETTINGS.get(name)
+    if spec is None:
+        raise SoftgripError(f"unknown setting {name!r}; known: {', '.join(P.SETTINGS)}")
+    return spec
+
+
+# Reads a value given at the command line into the setting's SI unit.
+def parse_value(spec, text: str) -> float:
+    if spec.unit in _UNITS:
+        table, unit = _UNITS[spec.unit]
+        return parse_quantity(text, table, unit, spec.name)
+    try:
+        return float(text)
+    except ValueError:
+        raise SoftgripError(f"{spec.name} takes a number ({spec.unit}), not {text!r}") from None
+
+
+# Shows settings.
+def cmd_get(args) -> int:
+    name = getattr(args, "name", None)
+    with open_device(args) as dev:
+        if name:
+            spec = _spec(name)
+            chans = [getattr(args, "channel", None)] if not spec.per_channel or args.channel not in (None, "all") \
+                else list(range(1, dev.channels + 1))
+            for ch in chans:
+                label = f"{name}[{ch}]" if spec.per_channel else name
+                print(f"{label} = {dev.get_setting(name, ch):g} {spec.unit}")
+            return 0
+        for n, value in dev.settings().items():
+            spec = P.SETTINGS[n]
+            shown = ", ".join(f"{v:g}" for v in value) if isinstance(value, list) else f"{value:g}"
+            print(f"{n:<14} {shown} {spec.unit}    # {spec.doc}")
+    return 0
+
+
+# Changes a setting.
+def cmd_set(args) -> int:
+    spec = _spec(args.name)
+    value = parse_value(spec, args.value)
+    with open_device(args) as dev:
+        chans = [None] if not spec.per_channel else (
+            list(range(1, dev.channels + 1)) if args.channel in (None, "all") else [args.channel])
+        if spec.per_channel and args.channel is None:
+            raise SoftgripError(f"{spec.name} is set per channel: give a channel 1..{dev.channels} or all")
+        for ch in chans:
+            dev.set_setting(spec.name, value, ch)
+        if args.save:
+            dev.save_settings()
+    print(f"{spec.name} = {value:g} {spec.unit}" + (" (saved)" if args.save else " (not saved; `softgrip config save`)"))
+    return 0
+
+
+# Writes the settings to EEPROM.
+def cmd_save(args) -> int:
+    with open_device(args) as dev:
+        dev.save_settings()
+    print("settings saved to EEPROM")
+    return 0
+
+
+# Loads the defaults.
+def cmd_reset(args) -> int:
+    with open_device(args) as dev:
+        dev.reset_settings()
+        if args.save:
+            dev.save_settings()
+    print("defaults loaded" + (" and saved" if args.save else " (not saved)"))
+    return 0

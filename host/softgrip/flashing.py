@@ -1,0 +1,66 @@
+"""Flashing the firmware: avrdude through the Mega's stk500v2 bootloader, or PlatformIO."""
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+from .errors import SoftgripError
+
+REPO = Path(__file__).resolve().parents[2]
+HEX = REPO / "build" / "firmware" / "softgrip-mega2560.hex"
+SOURCES = [REPO / "firmware", REPO / "protocol"]
+
+
+# True when the HEX is missing or older than any firmware source.
+def needs_build(hex_path: Path = HEX) -> bool:
+    if not hex_path.exists():
+        return True
+    built = hex_path.stat().st_mtime
+    return any(p.stat().st_mtime > built for d in SOURCES if d.exists() for p in d.rglob("*") if p.is_file())
+
+
+# Builds the firmware with `make firmware` in the checkout; returns the HEX path.
+def build_firmware() -> Path:
+    if not (REPO / "Makefile").exists():
+        raise SoftgripError("no softgrip checkout to build from; pass --hex FILE")
+    if shutil.which("make") is None:
+        raise SoftgripError("make not found: install it (apt install make) or pass --hex FILE")
+    proc = subprocess.run(["make", "-C", str(REPO), "firmware"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["unknown error"]
+        raise SoftgripError(f"firmware build failed: {tail[0]}")
+    return HEX
+
+
+# The avrdude command line that writes and verifies `hex_path` through the bootloader on `port`.
+def avrdude_command(port: str, hex_path: Path, baud: int = 115200) -> list[str]:
+    return ["avrdude", "-c", "wiring", "-p", "m2560", "-b", str(baud), "-D", "-P", port,
+            "-U", f"flash:w:{hex_path}:i"]
+
+
+# Flashes with avrdude; raises SoftgripError with avrdude's last meaningful line on failure.
+def flash_avrdude(port: str, hex_path: Path, timeout: float = 180.0) -> str:
+    if shutil.which("avrdude") is None:
+        raise SoftgripError("avrdude not found: install it (apt install avrdude), or PlatformIO (pip install platformio)")
+    try:
+        proc = subprocess.run(avrdude_command(port, hex_path), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise SoftgripError(f"avrdude did not finish within {timeout:g} s on {port}") from None
+    out = proc.stderr + proc.stdout
+    if proc.returncode != 0:
+        lines = [ln.strip() for ln in out.splitlines() if "error" in ln.lower() or "not in sync" in ln.lower()]
+        raise SoftgripError(f"avrdude failed on {port}: {(lines or out.strip().splitlines() or ['no output'])[-1]}")
+    return out
+
+
+# Flashes with PlatformIO (`pio run -e mega2560 -t upload`).
+def flash_platformio(port: str) -> str:
+    pio = shutil.which("pio") or shutil.which("platformio")
+    if pio is None:
+        raise SoftgripError("PlatformIO not found: pip install platformio, or use --method avrdude")
+    proc = subprocess.run([pio, "run", "-d", str(REPO), "-e", "mega2560", "-t", "upload", "--upload-port", port],
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SoftgripError(f"pio upload failed: {(proc.stderr or proc.stdout).strip().splitlines()[-1:]}")
+    return proc.stdout

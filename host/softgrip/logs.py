@@ -1,0 +1,196 @@
+"""The softgrip log: CSV with one row per telemetry frame plus a JSON sidecar (docs/log-format.md).
+
+The format is stable because people bring logs from their own rigs to `softgrip diagnose`.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SoftgripError
+
+FORMAT = "softgrip-log"
+FORMAT_VERSION = 1
+PER_CHANNEL = ("pressure_Pa", "setpoint_Pa", "duty", "mode", "faults")
+GLOBAL_TAIL = ("faults", "flags", "pump", "supply_Pa")
+
+
+# Column names of a log with n channels (angle columns when bending angles are recorded).
+def columns(channels: int, angles: bool = False) -> list[str]:
+    cols = ["time_s", "counter"]
+    for i in range(1, channels + 1):
+        cols += [f"ch{i}_{c}" for c in PER_CHANNEL]
+    cols += list(GLOBAL_TAIL)
+    if angles:
+        cols += [f"ch{i}_angle_deg" for i in range(1, channels + 1)]
+    cols.append("gap")
+    return cols
+
+
+def sidecar_path(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    return p.with_suffix(p.suffix + ".json") if p.suffix != ".json" else p
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.9g}"
+    return str(v)
+
+
+class LogWriter:
+    """Writes telemetry rows as they arrive; every write is flushed so a crash or Ctrl-C keeps all rows."""
+
+    def __init__(self, path: str | os.PathLike, channels: int, meta: dict | None = None, angles: bool = False):
+        self.path = Path(path)
+        self.channels = channels
+        self.angles = angles
+        self.meta = {"format": FORMAT, "format_version": FORMAT_VERSION, "channels": channels,
+                     "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **(meta or {})}
+        self.rows = 0
+        self.gaps = 0
+        self._last_counter: int | None = None
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._f = open(self.path, "w", newline="", buffering=1 << 16)
+        except OSError as exc:
+            raise SoftgripError(f"cannot write {self.path}: {exc.strerror}") from None
+        self._f.write(",".join(columns(channels, angles)) + "\n")
+        self._f.flush()
+        self.write_sidecar()
+
+    # Appends telemetry frames (softgrip.protocol.Telemetry) and flushes; angles_deg per frame when recorded.
+    def write(self, frames, angles_deg=None) -> None:
+        buf = io.StringIO()
+        for k, t in enumerate(frames):
+            gap = 0
+            if self._last_counter is not None:
+                gap = (t.counter - self._last_counter - 1) & 0xFFFF
+            self._last_counter = t.counter
+            self.gaps += gap
+            row = t.row()
+            if self.angles:
+                row += list(angles_deg[k]) if angles_deg is not None else [float("nan")] * self.channels
+            row.append(gap)
+            buf.write(",".join(map(_fmt, row)))
+            buf.write("\n")
+            self.rows += 1
+        self._f.write(buf.getvalue())
+        self._f.flush()
+
+    def write_sidecar(self, **extra) -> None:
+        self.meta.update(extra)
+        self.meta.update(rows=self.rows, gaps=self.gaps)
+        tmp = sidecar_path(self.path).with_suffix(".tmp")
+        tmp.write_text(json.dumps(self.meta, indent=2, default=_json_default) + "\n")
+        os.replace(tmp, sidecar_path(self.path))
+
+    def close(self, **extra) -> None:
+        if self._f.closed:
+            return
+        self._f.flush()
+        os.fsync(self._f.fileno())
+        self._f.close()
+        self.write_sidecar(finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.integer, np.floating)):
+        return o.item()
+    return str(o)
+
+
+@dataclass
+class Log:
+    """A log read back: arrays of shape (N,) or (N, channels), SI units; missing columns are NaN."""
+    path: Path
+    time: np.ndarray
+    counter: np.ndarray
+    pressure: np.ndarray
+    setpoint: np.ndarray
+    duty: np.ndarray
+    mode: np.ndarray
+    channel_faults: np.ndarray
+    faults: np.ndarray
+    flags: np.ndarray
+    pump: np.ndarray
+    supply: np.ndarray
+    angle: np.ndarray | None
+    gap: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def channels(self) -> int:
+        return self.pressure.shape[1]
+
+    @property
+    def frames_lost(self) -> int:
+        return int(self.gap.sum())
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+
+# Reads a softgrip log (or a user's CSV with at least time_s and ch1_pressure_Pa) into numpy arrays.
+def read_log(path: str | os.PathLike) -> Log:
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            header = next(csv.reader(f), None)
+    except OSError as exc:
+        raise SoftgripError(f"cannot read {path}: {exc.strerror}") from None
+    if not header:
+        raise SoftgripError(f"{path} is empty")
+    header = [h.strip() for h in header]
+    if "time_s" not in header or "ch1_pressure_Pa" not in header:
+        raise SoftgripError(f"{path} is not a softgrip log: it needs the columns time_s and ch1_pressure_Pa "
+                            "(see docs/log-format.md)")
+    try:
+        data = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float, invalid_raise=True, ndmin=2)
+    except ValueError as exc:
+        raise SoftgripError(f"{path}: malformed row ({str(exc).splitlines()[0]})") from None
+    if data.size == 0:
+        data = np.zeros((0, len(header)))
+    if data.shape[1] != len(header):
+        raise SoftgripError(f"{path}: rows have {data.shape[1]} values but the header names {len(header)}")
+    idx = {h: i for i, h in enumerate(header)}
+    n = 0
+    while f"ch{n + 1}_pressure_Pa" in idx:
+        n += 1
+    nan = np.full(len(data), np.nan)
+
+    def col(name, default=nan):
+        return data[:, idx[name]] if name in idx else default
+
+    def per(suffix, default=np.nan):
+        return np.stack([col(f"ch{i}_{suffix}", np.full(len(data), default)) for i in range(1, n + 1)], axis=1)
+
+    angle = per("angle_deg") if "ch1_angle_deg" in idx else None
+    meta = {}
+    side = sidecar_path(path)
+    if side.exists():
+        try:
+            meta = json.loads(side.read_text())
+        except json.JSONDecodeError as exc:
+            raise SoftgripError(f"{side}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    return Log(path=path, time=col("time_s"), counter=col("counter"), pressure=per("pressure_Pa"),
+               setpoint=per("setpoint_Pa"), duty=per("duty"), mode=per("mode", 0), channel_faults=per("faults", 0),
+               faults=col("faults", np.zeros(len(data))), flags=col("flags", np.zeros(len(data))),
+               pump=col("pump"), supply=col("supply_Pa"),
+               angle=np.deg2rad(angle) if angle is not None else None, gap=col("gap", np.zeros(len(data))),
+               meta=meta)

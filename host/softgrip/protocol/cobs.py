@@ -1,0 +1,52 @@
+"""Consistent Overhead Byte Stuffing: frames contain no 0x00, so 0x00 delimits them."""
+from __future__ import annotations
+
+
+class CobsError(ValueError):
+    """The bytes are not a valid COBS encoding."""
+
+
+# Encodes data so that it contains no zero byte (the 0x00 delimiter is not added).
+def encode(data: bytes) -> bytes:
+    out = bytearray(b"\x00")
+    code_pos = 0
+    code = 1
+    n = len(data)
+    for i, b in enumerate(data):
+        if b:
+            out.append(b)
+            code += 1
+            if code == 0xFF:
+                out[code_pos] = code
+                code = 1
+                if i + 1 < n:
+                    code_pos = len(out)
+                    out.append(0)
+                else:
+                    return bytes(out)
+        else:
+            out[code_pos] = code
+            code = 1
+            code_pos = len(out)
+            out.append(0)
+    out[code_pos] = code
+    return bytes(out)
+
+
+# Decodes one COBS block sequence (without the delimiter); raises CobsError when malformed.
+def decode(data: bytes) -> bytes:
+    if 0 in data:
+        raise CobsError("zero byte inside a COBS frame")
+    out = bytearray()
+    i = 0
+    n = len(data)
+    while i < n:
+        code = data[i]
+        j = i + code
+        if j > n:
+            raise CobsError("COBS block runs past the end of the frame")
+        out += data[i + 1:j]
+        i = j
+        if code != 0xFF and i < n:
+            out.append(0)
+    return bytes(out)

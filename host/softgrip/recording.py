@@ -1,0 +1,66 @@
+"""Recording telemetry into a log while something else happens (a wait, an experiment)."""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+
+from .client import Device, DeviceLost
+from .logs import LogWriter
+
+
+class Recorder:
+    """Moves every telemetry frame from the device's queue into a LogWriter; call pump() often."""
+
+    def __init__(self, dev: Device, path, rate_hz: float, meta: dict | None = None, angle_source=None):
+        self.dev = dev
+        self.rate_hz = rate_hz
+        self.angle_source = angle_source
+        info = {"firmware": asdict(dev.identity) if dev.identity else None, "telemetry_rate_Hz": rate_hz,
+                "port": dev.port}
+        try:
+            info["settings"] = dev.settings()
+        except DeviceLost:
+            raise
+        info.update(meta or {})
+        self.writer = LogWriter(path, dev.channels, info, angles=angle_source is not None)
+        self.frames = 0
+        self.dev.drain_telemetry()
+        self.dev.set_telemetry_rate(rate_hz)
+
+    # Writes what has arrived; waits up to `wait` s for the first frame. Returns the frames written.
+    def pump(self, wait: float = 0.05) -> int:
+        first = self.dev.read_telemetry(timeout=wait)
+        batch = [first] if first is not None else []
+        batch += self.dev.drain_telemetry()
+        if batch:
+            angles = self.angle_source(batch) if self.angle_source else None
+            self.writer.write(batch, angles)
+            self.frames += len(batch)
+        return len(batch)
+
+    # Records for `seconds` (calling tick(elapsed) between pumps, if given).
+    def run_for(self, seconds: float, tick=None) -> None:
+        t0 = time.monotonic()
+        while (elapsed := time.monotonic() - t0) < seconds:
+            self.pump(min(0.05, seconds - elapsed))
+            if tick:
+                tick(elapsed)
+
+    # Stops telemetry, writes every frame still queued, closes the log (also after Ctrl-C or unplug).
+    def close(self, **extra) -> None:
+        try:
+            self.dev.set_telemetry_rate(0)
+        except Exception:
+            pass
+        rest = self.dev.drain_telemetry()
+        if rest:
+            self.writer.write(rest, self.angle_source(rest) if self.angle_source else None)
+            self.frames += len(rest)
+        self.writer.close(device_gaps=self.dev.gaps, rx_decode_errors=self.dev.decode_errors,
+                          host_frame_errors=self.dev.decoder.errors, **extra)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close(interrupted=exc_type is not None)

@@ -10,12 +10,19 @@ import sys
 from ..errors import SoftgripError
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line and exit 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"softgrip: error: {message} (see `{self.prog} --help`)\n")
+
+
 # Builds the argument parser from every command module in this package.
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="softgrip", description="Pneumatic soft-gripper toolkit.")
+    parser = OneLineParser(prog="softgrip", description="Pneumatic soft-gripper toolkit.")
     parser.add_argument("--port", help="serial device path or pyserial URL (loop://, socket://host:port, /dev/pts/N)")
     parser.add_argument("--baud", type=int, default=None, help="baud rate (default: the firmware's 250000)")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue

@@ -1,8 +1,9 @@
 """Helpers shared by the board commands: opening the device, reading channel and pressure arguments."""
 from __future__ import annotations
 
+import argparse
+
 from ..client import Device
-from ..errors import SoftgripError
 from ..transport import find_port
 
 
@@ -18,9 +19,9 @@ def channel_arg(text: str):
     try:
         ch = int(text)
     except ValueError:
-        raise SoftgripError(f"channel must be a number from 1 or 'all', not {text!r}") from None
+        ch = 0
     if ch < 1:
-        raise SoftgripError(f"channel must be a number from 1 or 'all', not {text!r}")
+        raise argparse.ArgumentTypeError(f"channel must be a number from 1 or 'all', not {text!r}")
     return ch
 
 

@@ -37,4 +37,4 @@ def run(args) -> int:
             rec.close(interrupted=interrupted)
         print(f"wrote {rec.writer.path}: {rec.frames} frames, {rec.writer.gaps} lost on the link"
               + (" (stopped by Ctrl-C)" if interrupted else ""), file=sys.stderr)
-    return 130 if interrupted else 0
+    return 0  # Ctrl-C is the normal way to end an open-ended recording

@@ -11,12 +11,13 @@ import traceback
 from pathlib import Path
 
 from . import Figure
+from . import __path__ as PACKAGE_PATH
 
 ORDER = ["firmware", "host", "emulator", "plant", "design", "diagnosis", "material"]
 
 
 def _modules(only: list[str] | None):
-    names = [m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_")]
+    names = [m.name for m in pkgutil.iter_modules(PACKAGE_PATH) if not m.name.startswith("_")]
     names.sort(key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
     return [n for n in names if not only or n in only]
 
@@ -31,7 +32,7 @@ def main(argv=None) -> int:
     for name in _modules(args.parts):
         t0 = time.perf_counter()
         try:
-            figures = importlib.import_module(f"{__package__}.{name}").run()
+            figures = importlib.import_module(f"softgrip.bench.{name}").run()
         except Exception as exc:  # a broken part is reported, the others still run
             traceback.print_exc()
             failed.append(f"{name}: {exc}")

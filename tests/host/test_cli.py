@@ -198,3 +198,10 @@ def test_experiment_errors_name_the_step(tmp_path, body, msg):
 
 def test_flash_without_avrdude_or_board_is_one_line(tmp_path):
     one_line_error(sg("--port", "/dev/does-not-exist", "flash", "--hex", str(tmp_path / "none.hex")), "no such HEX")
+
+
+def test_stream_live_plot_runs_headless(board):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run(EXE + ["--port", board.port, "stream", "--plot", "--seconds", "1"], capture_output=True,
+                          text=True, timeout=30, env=env)
+    assert proc.returncode == 0, proc.stderr

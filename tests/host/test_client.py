@@ -126,3 +126,25 @@ def test_trajectory_upload_checks_and_sends_points(board):
         pts = [v for n, v in board.received if n == "TRAJECTORY_POINT"]
         assert [p["time"] for p in pts] == pytest.approx([0, 0.5, 1.0])
         assert board.received[-1] == ("TRAJECTORY_START", {"mask": 0b101, "loops": 2})
+
+
+def test_subscribe_callback_and_reconnect(board):
+    dev = Device.open(board.port, timeout=3)
+    seen = []
+    dev.subscribe(seen.append)
+    dev.set_telemetry_rate(200)
+    time.sleep(0.3)
+    dev.set_telemetry_rate(0)
+    assert len(seen) >= 20
+    dev2 = dev.reconnect(timeout=3)
+    try:
+        assert dev2.identity.channels == 4
+    finally:
+        dev2.close()
+
+
+def test_garbage_between_frames_does_not_disturb_commands(board):
+    with Device.open(board.port, timeout=3) as dev:
+        board.write(b"\x55" * 300 + b"\x00" + b"\x02\xff\xff\x00")
+        dev.set_pressure(1, 30e3)
+        assert dev.decoder.errors >= 1

@@ -255,6 +255,9 @@ def _start_step(dev, st: Step, chans: list[int], setpoint: dict) -> None:
             dev.set_duty(c, st.duty)
     elif st.action in ("ramp", "sine", "trajectory"):
         for c in chans:
+            # Leaves a finished (or, with USB jitter, just-finishing) profile for PID at the same setpoint,
+            # so the board accepts the new points instead of answering BUSY.
+            dev.set_pressure(c, setpoint[c])
             if st.action == "ramp":
                 p0 = setpoint[c] if st.start is None else st.start
                 pts = [(0.0, p0), (st.duration, st.end)]

@@ -113,12 +113,23 @@ def law_to_dict(law) -> dict:
     return {"model": law.name, **d}
 
 
-# Builds a law from its config form; unknown models or parameters raise ValueError.
+# Builds a law from its config form; unknown models, unknown or missing parameters raise ValueError.
 def law_from_dict(d: dict):
     d = dict(d)
     model = d.pop("model", "neo-hookean")
     if model not in LAWS:
         raise ValueError(f"unknown material model {model!r}; choose one of {', '.join(LAWS)}")
-    if model == "ogden":
-        return Ogden(mu=tuple(d["mu"]), alpha=tuple(d["alpha"]))
-    return LAWS[model](**d)
+    wanted = {f for f in LAWS[model].__dataclass_fields__ if f != "name"}
+    unknown, missing = sorted(set(d) - wanted), sorted(wanted - set(d))
+    if unknown or missing:
+        what = "; ".join(x for x in (unknown and f"unknown {', '.join(unknown)}", missing and f"missing {', '.join(missing)}") if x)
+        raise ValueError(f"material model {model!r} takes {', '.join(sorted(wanted))}: {what}")
+    try:
+        if model == "ogden":
+            mu, alpha = tuple(float(v) for v in d["mu"]), tuple(float(v) for v in d["alpha"])
+            if not mu or len(mu) != len(alpha):
+                raise ValueError("ogden needs mu and alpha lists of the same non-zero length")
+            return Ogden(mu=mu, alpha=alpha)
+        return LAWS[model](**{k: float(v) for k, v in d.items()})
+    except TypeError as exc:
+        raise ValueError(f"material model {model!r}: parameters must be numbers ({exc})") from None

@@ -1,0 +1,51 @@
+"""Plant speed: batch replay in the C kernel (1 and 4 channels at 1 kHz) against the pure-Python
+reference in the same run, and the per-call rate of Plant.step (Python call overhead included)."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import Figure
+from ..plant import Plant, PlantConfig
+
+
+def _inputs(n_ch, seconds, dt=1e-3):
+    n = int(seconds / dt)
+    t = np.arange(n) * dt
+    rng = np.random.default_rng(0)
+    valves = np.repeat(rng.random((n // 20 + 1, n_ch)) < 0.5, 20, axis=0)[:n]
+    return t, valves, np.ones(n)
+
+
+# Real-time factor of replaying `seconds` of 1 kHz inputs on n_ch channels with the given kernel.
+def _replay_factor(n_ch, seconds, kernel):
+    cfg = PlantConfig()
+    cfg.channels = n_ch
+    plant = Plant(cfg, kernel=kernel)
+    t, v, p = _inputs(n_ch, seconds)
+    start = time.perf_counter()
+    plant.replay(t, v, p)
+    return seconds / (time.perf_counter() - start)
+
+
+def run() -> list[Figure]:
+    figs = []
+    py1 = _replay_factor(1, 1.0, "python")
+    c1 = _replay_factor(1, 30.0, "c")
+    figs.append(Figure("plant replay, 1 channel at 1 kHz (C kernel)", round(c1), "x real time", ">= 2000",
+                       c1 >= 2000, f"pure-Python reference {py1:.0f}x ({c1 / py1:.0f}x slower)"))
+    py4 = _replay_factor(4, 0.5, "python")
+    c4 = _replay_factor(4, 30.0, "c")
+    figs.append(Figure("plant replay, 4 channels at 1 kHz (C kernel)", round(c4), "x real time", ">= 500",
+                       c4 >= 500, f"pure-Python reference {py4:.0f}x ({c4 / py4:.0f}x slower)"))
+    plant = Plant()
+    v = np.array([True, False, True, False])
+    n = 20000
+    start = time.perf_counter()
+    for _ in range(n):
+        plant.step(1e-3, v, 1.0)
+    rate = n / (time.perf_counter() - start)
+    figs.append(Figure("Plant.step calls, 4 channels, 1 ms steps", round(rate), "steps/s", "",
+                       None, "", f"= {rate / 1000:.0f}x real time per call; Python call overhead dominates"))
+    return figs

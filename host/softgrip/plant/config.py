@@ -1,0 +1,210 @@
+"""All plant parameters in one documented config: dataclasses, SI units, TOML load/dump.
+
+Source of each default: [paper] the seed paper, [datasheet] the named part's datasheet,
+[estimate] an engineering estimate (labelled so; replace it with a measurement of your rig).
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from pathlib import Path
+
+from ..material.laws import law_from_dict, law_to_dict, paper_silicone
+from .geometry import FingerGeometry
+from .mechanics import Calibration
+
+P_ATM = 101325.0        # Pa, standard atmosphere
+RHO_ANR = 1.185         # kg/m^3, ISO 8778 standard reference atmosphere (20 C, 100 kPa, 65 % RH)
+R_AIR = 287.05          # J/(kg K)
+
+
+@dataclass
+class PumpConfig:
+    free_flow: float = 3.0e-3 / 60.0   # m^3/s (ANR) at zero back pressure, 3 L/min [estimate: DC mini diaphragm pump]
+    max_pressure: float = 600e3        # Pa gauge, dead-head pressure [estimate; the firmware's supply_off is 550 kPa]
+    supply_volume: float = 20e-6       # m^3, pump head + manifold + tubing to the valves [estimate]
+    nominal_voltage: float = 12.0      # V, pump supply [estimate]
+
+
+@dataclass
+class ValveConfig:
+    kind: str = "3/2"                  # "3/2" (vents when off; SMC VQ110U) or "2/2" (closed when off; exhaust valve vents)
+    conductance: float = 0.18e-3 / 1e5  # m^3/(s Pa), C for P->A: 0.18 dm^3/(s bar) [estimate for the VQ100 class]
+    critical_ratio: float = 0.20       # b for P->A [estimate]
+    exhaust_conductance: float = 0.18e-3 / 1e5  # C for A->R of the 3/2 valve [estimate]
+    exhaust_critical_ratio: float = 0.20
+    delay_on: float = 3.5e-3           # s, coil energised -> open [datasheet VQ110U response time, as in issue 4]
+    delay_off: float = 2.0e-3          # s, coil released -> closed [datasheet VQ110U]
+
+
+@dataclass
+class ExhaustValveConfig:
+    conductance: float = 0.18e-3 / 1e5  # optional 2/2 exhaust valve (rigs with 2/2 pairs) [estimate]
+    critical_ratio: float = 0.20
+    delay_on: float = 3.5e-3
+    delay_off: float = 2.0e-3
+
+
+@dataclass
+class TubeConfig:
+    length: float = 0.5                # m, valve to finger [estimate]
+    inner_diameter: float = 2.5e-3     # m, 4 mm OD polyurethane tube [estimate]
+    friction_factor: float = 0.03      # Darcy friction factor for the tube's effective area [estimate]
+
+    @property
+    def volume(self) -> float:
+        return math.pi / 4.0 * self.inner_diameter ** 2 * self.length
+
+    # Sonic conductance (m^3/(s Pa)) of the tube: effective area A / sqrt(1 + f L / D), S[mm^2] = 5 C[dm^3/(s bar)].
+    @property
+    def conductance(self) -> float:
+        area = math.pi / 4.0 * self.inner_diameter ** 2
+        s_eff = area / math.sqrt(1.0 + self.friction_factor * self.length / self.inner_diameter)
+        return (s_eff * 1e6 / 5.0) * 1e-3 / 1e5
+
+
+@dataclass
+class ChamberConfig:
+    polytropic_index: float = 1.2      # p ~ rho^k during filling/venting [estimate, between isothermal 1 and adiabatic 1.4]
+    dead_volume: float = 0.5e-6        # m^3, airflow passage, fittings and finger inlet [estimate]
+    wall_compliance: float = 2.0e-12   # m^3/Pa, airbag ballooning beyond the bending wedge [estimate]
+    leak_conductance: float = 0.0      # m^3/(s Pa), C of a leak to atmosphere (0 = tight)
+    leak_critical_ratio: float = 0.5
+
+
+@dataclass
+class SensorConfig:
+    vcc: float = 5.0                   # V, sensor supply [datasheet MPX5700GP: 5.0 V typ]
+    offset: float = 0.04               # fraction of Vs at 0 kPa [datasheet MPX5700GP transfer function]
+    gain: float = 0.0012858e-3         # fraction of Vs per Pa [datasheet: 0.0012858 per kPa]
+    noise: float = 0.003               # V rms output noise [estimate]
+    time_constant: float = 1.0e-3      # s, first-order lag [datasheet MPX5700GP response time 1 ms]
+    v_min: float = 0.0                 # V, output rails
+    v_max_margin: float = 0.1          # V, output cannot exceed vcc - margin [estimate]
+    supply_sensor: bool = False        # a supply-pressure sensor is fitted (board A4)
+
+
+@dataclass
+class MechanicsConfig:
+    density: float = 1100.0            # kg/m^3 silicone rubber [estimate]
+    damping_ratio: float = 0.5         # first bending mode [estimate]
+    k_section: float = Calibration.k_section     # fitted on seed Tables 1, 2, 4, 5
+    k_wall: float = Calibration.k_wall           # fitted
+    k_membrane: float = Calibration.k_membrane   # fitted
+    k_face: float = Calibration.k_face           # fitted
+    table_pressure: float = 700e3      # Pa, the quasi-static angle is tabulated up to this (sensor full scale)
+
+    @property
+    def calibration(self) -> Calibration:
+        return Calibration(self.k_section, self.k_wall, self.k_membrane, self.k_face)
+
+
+@dataclass
+class PlantConfig:
+    channels: int = 4                  # one finger per channel [paper: four-channel rig]
+    p_atm: float = P_ATM
+    temperature: float = 293.15        # K
+    max_substep: float = 0.5e-3        # s, longest explicit integration sub-step (stable: see docs/plant.md)
+    seed: int = 0                      # sensor-noise RNG seed
+    finger: FingerGeometry = field(default_factory=FingerGeometry)   # [paper 2.3 final design]
+    material: dict = field(default_factory=lambda: law_to_dict(paper_silicone()))  # [paper: Neo-Hookean C10]
+    mechanics: MechanicsConfig = field(default_factory=MechanicsConfig)
+    pump: PumpConfig = field(default_factory=PumpConfig)
+    valve: ValveConfig = field(default_factory=ValveConfig)
+    exhaust_valve: ExhaustValveConfig = field(default_factory=ExhaustValveConfig)
+    tube: TubeConfig = field(default_factory=TubeConfig)
+    chamber: ChamberConfig = field(default_factory=ChamberConfig)
+    sensor: SensorConfig = field(default_factory=SensorConfig)
+
+    def law(self):
+        return law_from_dict(self.material)
+
+    # Checks the values a user can get wrong; raises ValueError with one line.
+    def validate(self) -> "PlantConfig":
+        if not 1 <= int(self.channels) <= 8:
+            raise ValueError(f"channels must be 1..8, got {self.channels}")
+        if self.valve.kind not in ("3/2", "2/2"):
+            raise ValueError(f"valve.kind must be '3/2' or '2/2', got {self.valve.kind!r}")
+        if self.max_substep <= 0:
+            raise ValueError("max_substep must be positive")
+        self.law()
+        self.finger.check()
+        return self
+
+    def to_dict(self) -> dict:
+        return _to_plain(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PlantConfig":
+        return _from_plain(cls, d).validate()
+
+    @classmethod
+    def load(cls, path) -> "PlantConfig":
+        with open(path, "rb") as f:
+            return cls.from_dict(tomllib.load(f))
+
+    def dump(self, path) -> None:
+        Path(path).write_text(dumps_toml(self.to_dict()))
+
+
+# Dataclass -> nested dict of plain values.
+def _to_plain(obj):
+    if is_dataclass(obj):
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+    if isinstance(obj, dict):
+        return {k: _to_plain(v) for k, v in obj.items()}
+    return obj
+
+
+# Nested dict -> dataclass; unknown keys raise ValueError.
+def _from_plain(cls, d):
+    if not isinstance(d, dict):
+        raise ValueError(f"expected a table for {cls.__name__}")
+    known = {f.name: f for f in fields(cls)}
+    unknown = set(d) - set(known)
+    if unknown:
+        raise ValueError(f"unknown key(s) in {cls.__name__}: {', '.join(sorted(unknown))}")
+    kwargs = {}
+    defaults = cls()
+    for name, value in d.items():
+        current = getattr(defaults, name)
+        if is_dataclass(current):
+            kwargs[name] = _from_plain(type(current), value)
+        elif isinstance(current, bool):
+            kwargs[name] = bool(value)
+        elif isinstance(current, int) and not isinstance(current, bool):
+            kwargs[name] = int(value)
+        elif isinstance(current, float):
+            kwargs[name] = float(value)
+        else:
+            kwargs[name] = value
+    return cls(**kwargs)
+
+
+# Minimal TOML writer for nested dicts of numbers, strings, bools and lists.
+def dumps_toml(d: dict, prefix: str = "") -> str:
+    lines, tables = [], []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        else:
+            lines.append(f"{k} = {_toml_value(v)}")
+    out = ""
+    if lines:
+        out += ("" if not prefix else f"[{prefix}]\n") + "\n".join(lines) + "\n\n"
+    for k, v in tables:
+        out += dumps_toml(v, f"{prefix}.{k}" if prefix else k)
+    return out
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ValueError(f"cannot write {v!r} to TOML")

@@ -1,0 +1,153 @@
+/* softgrip plant time-stepping kernel: pneumatics + finger dynamics per channel, explicit sub-steps.
+ * Mirror of host/softgrip/plant/reference.py (the reference implementation a test compares against);
+ * array layout in host/softgrip/plant/layout.py. Compiled on first use, loaded with ctypes. */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
+       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, NP };
+enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
+enum { S_M, S_TH, S_OM, S_VS_ACT, S_VS_CMD, S_VS_T, S_VE_ACT, S_VE_CMD, S_VE_T, S_PLAG, S_P, NS };
+enum { GS_MS, GS_IN, GS_OUT, GS_T, NGS };
+#define TABLE_N 64
+#define MAX_CH 8
+
+/* ISO 6358 mass flow (kg/s) from absolute pressure pu to pd, signed, with a linear laminar end zone. */
+static double iso_flow(double c, double b, double pu, double pd, double rho_anr, double r_lam) {
+    double sign = 1.0, r, phi;
+    if (c <= 0.0) return 0.0;
+    if (pd > pu) { double t = pu; pu = pd; pd = t; sign = -1.0; }
+    if (pu <= 0.0) return 0.0;
+    r = pd / pu;
+    if (r <= b) phi = 1.0;
+    else if (r < r_lam) { double q = (r - b) / (1.0 - b); phi = sqrt(1.0 - q * q); }
+    else { double q = (r_lam - b) / (1.0 - b); phi = sqrt(1.0 - q * q) * (1.0 - r) / (1.0 - r_lam); }
+    return sign * c * pu * rho_anr * phi;
+}
+
+/* Quasi-static angle (rad) at gauge pressure pg from the odd-symmetric table. */
+static double table_angle(const double *tab, double dp, double pg) {
+    double s = pg < 0.0 ? -1.0 : 1.0, x = fabs(pg) / dp;
+    int i = (int)x;
+    if (i >= TABLE_N - 1) i = TABLE_N - 2;
+    return s * (tab[i] + (tab[i + 1] - tab[i]) * (x - i));
+}
+
+static double pressure_abs(double m, double v, const double *gp) {
+    return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), gp[G_K]);
+}
+
+static int is_open(const double *s, const double *p, int supply) {
+    double stuck = supply ? p[STUCK_SUP] : p[STUCK_EXH];
+    if (stuck >= 0.0) return stuck > 0.5;
+    return (supply ? s[S_VS_ACT] : s[S_VE_ACT]) > 0.5;
+}
+
+/* Integrates all channels over a segment of length t with constant valve positions. */
+static void integrate(int n, double t, double pump, const double *gp, const double *P, const double *T,
+                      double *S, double *GS) {
+    int steps = (int)ceil(t / gp[G_HMAX] - 1e-9), k, c;
+    double h, alpha;
+    if (steps < 1) steps = 1;
+    h = t / steps;
+    alpha = 1.0 - exp(-h / gp[G_TAU]);
+    for (k = 0; k < steps; k++) {
+        double ps = pressure_abs(GS[GS_MS], gp[G_VS], gp), to_valves = 0.0, vented = 0.0, q, back;
+        back = (ps - gp[G_PATM]) / gp[G_PMAX];
+        if (back > 1.0) back = 1.0;
+        q = gp[G_RHO_ANR] * gp[G_QFREE] * gp[G_PUMP_SCALE] * pump * (1.0 - back);
+        if (q < 0.0) q = 0.0;
+        for (c = 0; c < n; c++) {
+            const double *p = P + c * NP;
+            double *s = S + c * NS;
+            double v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * s[S_P], pc, pg, fin = 0.0, fout = 0.0, thq;
+            if (v < 0.5 * p[V0]) v = 0.5 * p[V0];
+            pc = pressure_abs(s[S_M], v, gp);
+            pg = pc - gp[G_PATM];
+            if (is_open(s, p, 1)) fin = iso_flow(p[C_SUP], p[B_SUP], ps, pc, gp[G_RHO_ANR], gp[G_RLAM]);
+            else fout += iso_flow(p[C_VENT], p[B_VENT], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            if (is_open(s, p, 0)) fout += iso_flow(p[C_EXH], p[B_EXH], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            fout += iso_flow(p[C_LEAK], p[B_LEAK], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            thq = table_angle(T + c * TABLE_N, p[TABLE_DP], pg);
+            s[S_OM] += h * (p[WN] * p[WN] * (thq - s[S_TH]) - 2.0 * p[ZETA] * p[WN] * s[S_OM]);
+            s[S_TH] += h * s[S_OM];
+            s[S_PLAG] += (pg - s[S_PLAG]) * alpha;
+            s[S_P] = pg;
+            s[S_M] += h * (fin - fout);
+            if (s[S_M] < 1e-15) s[S_M] = 1e-15;
+            to_valves += fin;
+            vented += fout;
+        }
+        GS[GS_MS] += h * (q - to_valves);
+        if (GS[GS_MS] < 1e-15) GS[GS_MS] = 1e-15;
+        GS[GS_IN] += h * q;
+        GS[GS_OUT] += h * vented;
+    }
+    for (c = 0; c < n; c++) {
+        const double *p = P + c * NP;
+        double *s = S + c * NS, v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * s[S_P];
+        if (v < 0.5 * p[V0]) v = 0.5 * p[V0];
+        s[S_P] = pressure_abs(s[S_M], v, gp) - gp[G_PATM];
+    }
+    GS[GS_T] += t;
+}
+
+/* One plant step of length dt with commands held constant; valve delays split the step. */
+void sg_step(int n, double dt, const uint8_t *valves, const uint8_t *exhaust, double pump, const double *gp,
+             const double *P, const double *T, double *S, double *GS) {
+    double remaining = dt;
+    int c;
+    for (c = 0; c < n; c++) {
+        double *s = S + c * NS;
+        double vs = valves[c] ? 1.0 : 0.0, ve = exhaust ? (exhaust[c] ? 1.0 : 0.0) : 0.0;
+        if (vs != s[S_VS_CMD]) { s[S_VS_CMD] = vs; s[S_VS_T] = 0.0; }
+        if (ve != s[S_VE_CMD]) { s[S_VE_CMD] = ve; s[S_VE_T] = 0.0; }
+    }
+    while (remaining > 0.0) {
+        double seg = remaining;
+        for (c = 0; c < n; c++) {
+            const double *p = P + c * NP;
+            double *s = S + c * NS, left;
+            if (s[S_VS_ACT] != s[S_VS_CMD]) {
+                left = (s[S_VS_CMD] > 0.5 ? p[D_ON] : p[D_OFF]) - s[S_VS_T];
+                if (left < 0.0) left = 0.0;
+                if (left < seg) seg = left;
+            }
+            if (s[S_VE_ACT] != s[S_VE_CMD]) {
+                left = (s[S_VE_CMD] > 0.5 ? p[DX_ON] : p[DX_OFF]) - s[S_VE_T];
+                if (left < 0.0) left = 0.0;
+                if (left < seg) seg = left;
+            }
+        }
+        if (seg > 0.0) integrate(n, seg, pump, gp, P, T, S, GS);
+        for (c = 0; c < n; c++) {
+            const double *p = P + c * NP;
+            double *s = S + c * NS;
+            s[S_VS_T] += seg;
+            s[S_VE_T] += seg;
+            if (s[S_VS_ACT] != s[S_VS_CMD] && s[S_VS_T] >= (s[S_VS_CMD] > 0.5 ? p[D_ON] : p[D_OFF]) - 1e-12)
+                s[S_VS_ACT] = s[S_VS_CMD];
+            if (s[S_VE_ACT] != s[S_VE_CMD] && s[S_VE_T] >= (s[S_VE_CMD] > 0.5 ? p[DX_ON] : p[DX_OFF]) - 1e-12)
+                s[S_VE_ACT] = s[S_VE_CMD];
+        }
+        remaining -= seg;
+        if (remaining < 1e-15) break;
+    }
+}
+
+/* Batch replay: n_steps steps; records chamber pressure, lagged pressure, angle and supply pressure. */
+void sg_replay(int n_steps, int n, const double *dts, const uint8_t *valves, const uint8_t *exhaust,
+               const double *pump, const double *gp, const double *P, const double *T, double *S, double *GS,
+               double *out_p, double *out_plag, double *out_th, double *out_ps) {
+    int i, c;
+    for (i = 0; i < n_steps; i++) {
+        sg_step(n, dts[i], valves + (size_t)i * n, exhaust ? exhaust + (size_t)i * n : 0, pump[i], gp, P, T, S, GS);
+        for (c = 0; c < n; c++) {
+            out_p[(size_t)i * n + c] = S[c * NS + S_P];
+            out_plag[(size_t)i * n + c] = S[c * NS + S_PLAG];
+            out_th[(size_t)i * n + c] = S[c * NS + S_TH];
+        }
+        out_ps[i] = pressure_abs(GS[GS_MS], gp[G_VS], gp) - gp[G_PATM];
+    }
+}

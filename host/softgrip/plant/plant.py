@@ -1,0 +1,262 @@
+"""The simulated plant: pump, per-channel valves, tubes, fingers and sensors, stepped in time.
+
+    plant = Plant(PlantConfig())
+    out = plant.step(dt, valves, pump, exhaust=None)   # commands held over dt
+    logs = plant.replay(t, valves, pump)               # batch, one C call
+
+Time stepping runs in the C kernel (kernel.c, built on first use) or, without a compiler, in the
+pure-Python reference (reference.py) that does the same arithmetic.
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import ckernel, layout as L, reference
+from .config import RHO_ANR, R_AIR, PlantConfig
+from .faults import make_fault
+from .mechanics import bending_angle, equivalent_bending_stiffness, geometry_arrays, volume_per_radian
+
+
+@dataclass
+class PlantOutput:
+    sensor_volts: np.ndarray     # (n_ch,) V, sensor outputs
+    pressure: np.ndarray         # (n_ch,) Pa gauge, true chamber pressure
+    angle: np.ndarray            # (n_ch,) rad, bending angle
+    supply_volts: float          # V, supply sensor (nan when none is fitted)
+    supply_pressure: float       # Pa gauge, true supply pressure
+    vcc: float                   # V, sensor supply
+    time: float = 0.0            # s since the plant was built
+
+
+# Quasi-static angle table (rad) at TABLE_N pressures 0..table_pressure for one channel config.
+def angle_table(cfg: PlantConfig) -> np.ndarray:
+    p = np.linspace(0.0, cfg.mechanics.table_pressure, L.TABLE_N)
+    g = {k: v[0] for k, v in geometry_arrays(cfg.finger).items()}
+    return np.asarray(bending_angle(g, p, cfg.law(), cfg.mechanics.calibration), dtype=float)
+
+
+# First bending-mode angular frequency (rad/s) of the finger as a uniform cantilever.
+def natural_frequency(cfg: PlantConfig) -> float:
+    f = cfg.finger
+    ei = equivalent_bending_stiffness(f, cfg.law(), cfg.mechanics.calibration)
+    solid = f.width * f.height * f.length - f.n_airbags * f.airbag_volume   # grooves ignored: a small over-estimate of mass
+    mu = cfg.mechanics.density * solid / f.length
+    return 1.875 ** 2 * math.sqrt(ei / (mu * f.length ** 4))
+
+
+class Plant:
+    def __init__(self, config: PlantConfig | None = None, kernel: str = "auto"):
+        self.config = (config or PlantConfig()).validate()
+        self.n = int(self.config.channels)
+        self._lib = None if kernel == "python" else ckernel.load()
+        if kernel == "c" and self._lib is None:
+            raise RuntimeError("no C compiler found for the plant kernel")
+        self.kernel = "c" if self._lib is not None else "python"
+        self.effects: list = []
+        self._faults: list = []
+        self._rng = np.random.default_rng(self.config.seed)
+        self._table_cache: dict = {}
+        self.rebuild()
+        self.reset()
+
+    # Kernel parameters from the config, faults and effects (call after changing any of them).
+    def rebuild(self) -> None:
+        cfg = self.config
+        chans = [copy.deepcopy(cfg) for _ in range(self.n)]
+        self._tube_factor = np.ones(self.n)
+        self._stuck = np.full(self.n, -1.0)
+        self._pump_factor = 1.0
+        self._vcc_factor = 1.0
+        for e in self._faults + self.effects:
+            if hasattr(e, "configure"):
+                e.configure(self, chans)
+        self.channel_configs = chans
+        P = np.zeros((self.n, L.NP))
+        T = np.zeros((self.n, L.TABLE_N))
+        for c, cc in enumerate(chans):
+            tube_c = cc.tube.conductance * self._tube_factor[c]
+            P[c, L.C_SUP] = _series(cc.valve.conductance, tube_c)
+            P[c, L.B_SUP] = cc.valve.critical_ratio
+            P[c, L.C_VENT] = _series(cc.valve.exhaust_conductance, tube_c) if cc.valve.kind == "3/2" else 0.0
+            P[c, L.B_VENT] = cc.valve.exhaust_critical_ratio
+            P[c, L.C_EXH] = _series(cc.exhaust_valve.conductance, tube_c)
+            P[c, L.B_EXH] = cc.exhaust_valve.critical_ratio
+            P[c, L.C_LEAK] = cc.chamber.leak_conductance
+            P[c, L.B_LEAK] = cc.chamber.leak_critical_ratio
+            P[c, L.D_ON], P[c, L.D_OFF] = cc.valve.delay_on, cc.valve.delay_off
+            P[c, L.DX_ON], P[c, L.DX_OFF] = cc.exhaust_valve.delay_on, cc.exhaust_valve.delay_off
+            f = cc.finger
+            P[c, L.V0] = f.n_airbags * f.airbag_volume + cc.chamber.dead_volume + cc.tube.volume
+            P[c, L.DV_DTH] = volume_per_radian(f)
+            P[c, L.DV_DP] = cc.chamber.wall_compliance
+            key = (f, tuple(sorted(cc.material.items(), key=lambda kv: kv[0])), cc.mechanics.calibration,
+                   cc.mechanics.table_pressure, cc.mechanics.density)
+            if key not in self._table_cache:
+                self._table_cache[key] = (angle_table(cc), natural_frequency(cc))
+            T[c], P[c, L.WN] = self._table_cache[key]
+            P[c, L.ZETA] = cc.mechanics.damping_ratio
+            P[c, L.STUCK_SUP] = self._stuck[c]
+            P[c, L.STUCK_EXH] = -1.0
+            P[c, L.TABLE_DP] = cc.mechanics.table_pressure / (L.TABLE_N - 1)
+        gp = np.zeros(L.NGP)
+        gp[L.G_PATM] = cfg.p_atm
+        gp[L.G_K] = cfg.chamber.polytropic_index
+        gp[L.G_RHO_A] = cfg.p_atm / (R_AIR * cfg.temperature)
+        gp[L.G_RHO_ANR] = RHO_ANR
+        gp[L.G_QFREE] = cfg.pump.free_flow
+        gp[L.G_PMAX] = cfg.pump.max_pressure
+        gp[L.G_PUMP_SCALE] = self._pump_factor
+        gp[L.G_VS] = cfg.pump.supply_volume
+        gp[L.G_HMAX] = cfg.max_substep
+        gp[L.G_TAU] = max(cfg.sensor.time_constant, 1e-9)
+        gp[L.G_RLAM] = 0.995
+        self.P, self.T, self.GP = np.ascontiguousarray(P), np.ascontiguousarray(T), gp
+
+    # Back to rest: atmospheric everywhere, fingers straight, valves de-energised.
+    def reset(self) -> None:
+        rho_a = self.GP[L.G_RHO_A]
+        self.S = np.zeros((self.n, L.NS))
+        self.S[:, L.S_M] = rho_a * self.P[:, L.V0]
+        self.GS = np.zeros(L.NGS)
+        self.GS[L.GS_MS] = rho_a * self.GP[L.G_VS]
+
+    @property
+    def time(self) -> float:
+        return float(self.GS[L.GS_T])
+
+    @property
+    def state(self) -> dict:
+        return {"channels": self.S, "global": self.GS}
+
+    # Air mass (kg) now in the supply and the channels.
+    def air_mass(self) -> float:
+        return float(self.GS[L.GS_MS] + self.S[:, L.S_M].sum())
+
+    def supply_pressure(self) -> float:
+        return float(self.GP[L.G_PATM] * (self.GS[L.GS_MS] / (self.GP[L.G_VS] * self.GP[L.G_RHO_A])) ** self.GP[L.G_K]
+                     - self.GP[L.G_PATM])
+
+    # Advances the plant by dt (s) with the valve/pump commands held constant; returns the outputs.
+    def step(self, dt: float, valves, pump: float, exhaust=None) -> PlantOutput:
+        v = np.ascontiguousarray(np.asarray(valves, dtype=bool).reshape(self.n), dtype=np.uint8)
+        x = None if exhaust is None else np.ascontiguousarray(np.asarray(exhaust, dtype=bool).reshape(self.n),
+                                                               dtype=np.uint8)
+        pump = min(max(float(pump), 0.0), 1.0)
+        for e in self.effects:
+            if hasattr(e, "command"):
+                vb, pump, xb = e.command(self, dt, v.astype(bool), pump, None if x is None else x.astype(bool))
+                v = np.ascontiguousarray(vb, dtype=np.uint8)
+                x = None if xb is None else np.ascontiguousarray(xb, dtype=np.uint8)
+        if dt > 0:
+            if self._lib is not None:
+                self._lib.sg_step(self.n, float(dt), v.ctypes.data, None if x is None else x.ctypes.data, pump,
+                                  self.GP, self.P, self.T, self.S, self.GS)
+            else:
+                self._python_step(dt, v, x, pump)
+        for e in self.effects:
+            if hasattr(e, "state"):
+                e.state(self, dt)
+        return self._output(self.S[:, L.S_PLAG].copy(), self.S[:, L.S_P].copy(), self.S[:, L.S_TH].copy(),
+                            self.supply_pressure())
+
+    def _python_step(self, dt, v, x, pump):
+        S, GS = self.S.tolist(), self.GS.tolist()
+        reference.step(self.n, float(dt), v.tolist(), None if x is None else x.tolist(), pump, self.GP.tolist(),
+                       self.P.tolist(), self.T.tolist(), S, GS)
+        self.S[:] = S
+        self.GS[:] = GS
+
+    # Sensor model on the lagged pressures plus faults and output effects.
+    def _output(self, plag, p, theta, ps) -> PlantOutput:
+        sc = self.config.sensor
+        vcc = sc.vcc * self._vcc_factor
+        volts = vcc * (sc.offset + sc.gain * plag) + self._rng.normal(0.0, sc.noise, self.n)
+        volts = np.clip(volts, sc.v_min, vcc - sc.v_max_margin)
+        supply_volts = float("nan")
+        if sc.supply_sensor:
+            supply_volts = float(np.clip(vcc * (sc.offset + sc.gain * ps) + self._rng.normal(0.0, sc.noise),
+                                         sc.v_min, vcc - sc.v_max_margin))
+        out = PlantOutput(volts, p, theta, supply_volts, float(ps), float(vcc), self.time)
+        for e in self._faults + self.effects:
+            if hasattr(e, "output"):
+                out = e.output(self, out)
+        return out
+
+    # Replays logged inputs: t (N,) times of each command row, valves (N, n_ch), pump (N,), exhaust (N, n_ch).
+    # Row i is held from t[i] to t[i+1] (the last row for the median step). Returns arrays of the outputs
+    # at the end of each row's interval: time, sensor_volts, pressure, angle, supply_pressure, supply_volts.
+    def replay(self, t, valves, pump, exhaust=None) -> dict:
+        t = np.asarray(t, dtype=float)
+        n_steps = len(t)
+        valves = np.ascontiguousarray(np.asarray(valves, dtype=bool).reshape(n_steps, self.n), dtype=np.uint8)
+        pump = np.ascontiguousarray(np.clip(np.broadcast_to(np.asarray(pump, dtype=float), (n_steps,)), 0, 1))
+        ex = None if exhaust is None else np.ascontiguousarray(
+            np.asarray(exhaust, dtype=bool).reshape(n_steps, self.n), dtype=np.uint8)
+        dts = np.diff(t, append=t[-1] + (np.median(np.diff(t)) if n_steps > 1 else 1e-3))
+        if np.any(dts < 0):
+            raise ValueError("replay times must not decrease")
+        dts = np.ascontiguousarray(dts)
+        per_step = any(hasattr(e, "command") or hasattr(e, "state") for e in self.effects) or self._lib is None
+        if per_step:
+            outs = [self.step(dts[i], valves[i], pump[i], None if ex is None else ex[i]) for i in range(n_steps)]
+            res = {k: np.array([getattr(o, k) for o in outs]) for k in
+                   ("sensor_volts", "pressure", "angle", "supply_pressure", "supply_volts", "vcc")}
+            res["time"] = t + dts
+            return res
+        out_p = np.zeros((n_steps, self.n))
+        out_lag, out_th, out_ps = np.zeros_like(out_p), np.zeros_like(out_p), np.zeros(n_steps)
+        self._lib.sg_replay(n_steps, self.n, dts, valves.ctypes.data, None if ex is None else ex.ctypes.data,
+                            pump, self.GP, self.P, self.T, self.S, self.GS, out_p, out_lag, out_th, out_ps)
+        return self._batch_output(t + dts, out_lag, out_p, out_th, out_ps)
+
+    # Vectorised sensor model and output effects for a replayed batch.
+    def _batch_output(self, t, plag, p, theta, ps) -> dict:
+        sc = self.config.sensor
+        vcc = sc.vcc * self._vcc_factor
+        volts = np.clip(vcc * (sc.offset + sc.gain * plag) + self._rng.normal(0.0, sc.noise, plag.shape),
+                        sc.v_min, vcc - sc.v_max_margin)
+        supply_volts = np.full(len(t), np.nan)
+        if sc.supply_sensor:
+            supply_volts = np.clip(vcc * (sc.offset + sc.gain * ps) + self._rng.normal(0.0, sc.noise, len(t)),
+                                   sc.v_min, vcc - sc.v_max_margin)
+        res = {"time": t, "sensor_volts": volts, "pressure": p, "angle": theta, "supply_pressure": ps,
+               "supply_volts": supply_volts, "vcc": np.full(len(t), vcc)}
+        for f in self._faults + self.effects:
+            if hasattr(f, "output"):
+                for i in range(len(t)):
+                    o = PlantOutput(volts[i], p[i], theta[i], supply_volts[i], ps[i], vcc, t[i])
+                    o = f.output(self, o)
+                    volts[i], supply_volts[i] = o.sensor_volts, o.supply_volts
+        return res
+
+    # Injects a named fault (see faults.py); channel is 1-based, None = all channels.
+    def inject_fault(self, name: str, channel=None, **params) -> None:
+        self._faults.append(make_fault(name, channel, self.n, params))
+        self.rebuild()
+
+    def clear_faults(self) -> None:
+        self._faults = []
+        self.rebuild()
+
+    @property
+    def faults(self) -> list:
+        return list(self._faults)
+
+    def add_effect(self, effect) -> None:
+        self.effects.append(effect)
+        self.rebuild()
+
+    def remove_effect(self, effect) -> None:
+        self.effects.remove(effect)
+        self.rebuild()
+
+
+# Two ISO 6358 conductances in series: C = (C1^-2 + C2^-2)^-1/2 (the usual effective-area rule).
+def _series(c1: float, c2: float) -> float:
+    if c1 <= 0 or c2 <= 0:
+        return 0.0
+    return (c1 ** -2 + c2 ** -2) ** -0.5

@@ -20,6 +20,8 @@ from .transport import DEFAULT_BAUD, open_link, resets_on_open
 __all__ = ["Device", "CommandRefused", "DeviceLost", "Identity", "Status", "Telemetry"]
 
 _ACK = P.MESSAGES["ACK"].id
+# Commands whose work takes longer than a frame's round trip (EEPROM writes: ~3.4 ms a byte on the AVR).
+SLOW_COMMANDS = {"SAVE_SETTINGS": 3.0, "RESET_SETTINGS": 1.0}
 _REPLIES = {P.MESSAGES[n].id for n in ("IDENTIFY", "SETTING", "STATUS")}
 
 
@@ -303,7 +305,7 @@ class Device:
                     with self._reply_event:
                         self._replies.pop(reply_id, None)
                 self._send(name, seq, **values)
-                if pending.event.wait(self.ack_timeout):
+                if pending.event.wait(max(self.ack_timeout, SLOW_COMMANDS.get(name, 0.0))):
                     break
             self._raise_if_lost()
             if pending.status is None:

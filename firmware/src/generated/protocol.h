@@ -11,7 +11,7 @@ void sg_flash_read(void* dst, const void* src, uint8_t n);
 
 namespace proto {
 
-constexpr uint32_t SCHEMA_HASH = 0xA2B7EFEDUL;
+constexpr uint32_t SCHEMA_HASH = 0xC2EB431BUL;
 constexpr uint8_t PROTOCOL_VERSION = 1;
 constexpr uint8_t MAX_CHANNELS = 8;
 constexpr uint8_t MAX_PAYLOAD = 64;
@@ -715,7 +715,7 @@ inline bool decode(const uint8_t* in, uint8_t len, StatusMsg& m, uint8_t channel
 }
 
 constexpr uint8_t SETTINGS_VERSION = 1;
-constexpr uint8_t SETTING_COUNT = 26;
+constexpr uint8_t SETTING_COUNT = 29;
 namespace Setting {
 constexpr uint8_t SENSOR_ZERO = 0;
 constexpr uint8_t SENSOR_SLOPE = 1;
@@ -743,6 +743,9 @@ constexpr uint8_t SUPPLY_FITTED = 22;
 constexpr uint8_t EXHAUST_VALVE = 23;
 constexpr uint8_t FILTER_TAU = 24;
 constexpr uint8_t PUMP_IDLE = 25;
+constexpr uint8_t SUPPLY_ZERO = 26;
+constexpr uint8_t SUPPLY_SLOPE = 27;
+constexpr uint8_t PUMP_DUTY = 28;
 }
 struct SettingInfo {
   float def;
@@ -778,6 +781,9 @@ static const SettingInfo SETTING_TABLE[SETTING_COUNT] SG_FLASH = {
   {0.0f, 0.0f, 1.0f, 0},  // exhaust_valve [1]
   {0.002f, 0.0f, 0.5f, 0},  // filter_tau [s]
   {2.0f, 0.0f, 600.0f, 0},  // pump_idle [s]
+  {0.04f, 0.0f, 0.5f, 0},  // supply_zero [1]
+  {1.2858e-06f, 1e-08f, 0.001f, 0},  // supply_slope [1/Pa]
+  {1.0f, 0.0f, 1.0f, 0},  // pump_duty [1]
 };
 // Copies the table row of setting id into out.
 inline void setting_info(uint8_t id, SettingInfo& out) { sg_flash_read(&out, &SETTING_TABLE[id], sizeof(SettingInfo)); }

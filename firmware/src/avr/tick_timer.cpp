@@ -1,0 +1,81 @@
+// Timer1 in CTC mode at prescaler 1: compare match every 16000 cycles = 1 kHz. The ISR only counts milliseconds
+// and raises the tick flag; TCNT1 gives microseconds between ticks and the cycle count of the control tick.
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <util/atomic.h>
+
+#include "avr/board.h"
+#include "avr/board_mega2560.h"
+#include "core/platform.h"
+
+static constexpr uint16_t CYCLES_PER_TICK = F_CPU / 1000UL;  // 16000
+static volatile uint32_t ms_count;
+static volatile uint8_t tick_flag;
+static uint16_t tick_start_tcnt;
+static uint8_t tick_start_ms;
+static uint16_t last_tick_cycles;
+
+ISR(TIMER1_COMPA_vect) {
+  ms_count = ms_count + 1;
+  tick_flag = 1;
+}
+
+namespace board_detail {
+// Timer1: CTC (WGM 4), TOP = OCR1A = 15999, clock = F_CPU.
+void tick_timer_init() {
+  TCCR1A = 0;
+  TCCR1B = 0;
+  TCNT1 = 0;
+  OCR1A = CYCLES_PER_TICK - 1;
+  TIMSK1 = _BV(OCIE1A);
+  TCCR1B = _BV(WGM12) | _BV(CS10);
+}
+}  // namespace board_detail
+
+namespace board {
+// True once per fired tick.
+bool take_tick() {
+  if (!tick_flag) return false;
+  tick_flag = 0;
+  return true;
+}
+}  // namespace board
+
+namespace platform {
+
+// Microseconds since boot: milliseconds from the ISR plus TCNT1 / 16, with a pending compare accounted for.
+uint32_t micros() {
+  uint32_t m;
+  uint16_t t;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    m = ms_count;
+    t = TCNT1;
+    if ((TIFR1 & _BV(OCF1A)) && t < CYCLES_PER_TICK / 2) ++m;
+  }
+  return m * 1000UL + t / (F_CPU / 1000000UL);
+}
+
+// GPIOR0 marks the tick for the emulator's cycle instrument; TCNT1 (one count per cycle) measures it on chip.
+void tick_marker(bool in_tick) {
+  uint16_t t;
+  uint8_t m;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    t = TCNT1;
+    m = (uint8_t)ms_count;
+    if ((TIFR1 & _BV(OCF1A)) && t < CYCLES_PER_TICK / 2) ++m;
+  }
+  if (in_tick) {
+    SG_TICK_MARK = 1;
+    tick_start_tcnt = t;
+    tick_start_ms = m;
+  } else {
+    uint32_t c = (uint32_t)(uint8_t)(m - tick_start_ms) * CYCLES_PER_TICK + t - tick_start_tcnt;
+    last_tick_cycles = c > 0xFFFFUL ? 0xFFFF : (uint16_t)c;
+    SG_TICK_MARK = 0;
+  }
+}
+
+// Cycles of the last control tick.
+uint16_t tick_cycles() { return last_tick_cycles; }
+
+}  // namespace platform

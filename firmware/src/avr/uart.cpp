@@ -1,0 +1,96 @@
+// UART0 at SG_BAUD (U2X: UBRR = F_CPU / (8 * baud) - 1; 250000 Bd -> UBRR 7, exact at 16 MHz).
+// RX and UDRE ISRs move one byte to/from ring buffers; the main loop never waits on the UART.
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <util/atomic.h>
+
+#include "avr/board.h"
+#include "avr/board_mega2560.h"
+#include "core/config.h"
+#include "core/platform.h"
+
+static_assert(SG_UART_RX_SIZE <= 256 && (SG_UART_RX_SIZE & (SG_UART_RX_SIZE - 1)) == 0, "rx ring: power of 2 <= 256");
+static_assert(SG_UART_TX_SIZE <= 256 && (SG_UART_TX_SIZE & (SG_UART_TX_SIZE - 1)) == 0, "tx ring: power of 2 <= 256");
+static constexpr uint8_t RX_MASK = (uint8_t)(SG_UART_RX_SIZE - 1);
+static constexpr uint8_t TX_MASK = (uint8_t)(SG_UART_TX_SIZE - 1);
+static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL);
+
+static uint8_t rx_buf[SG_UART_RX_SIZE];
+static uint8_t tx_buf[SG_UART_TX_SIZE];
+static volatile uint8_t rx_head, rx_tail, tx_head, tx_tail;
+static volatile uint16_t rx_lost;
+
+ISR(USART0_RX_vect) {
+  uint8_t status = UCSR0A;
+  uint8_t b = UDR0;
+  if (status & _BV(DOR0)) rx_lost = rx_lost + 1;  // hardware overrun: a byte was lost before this one
+  uint8_t next = (uint8_t)((rx_head + 1) & RX_MASK);
+  if (next == rx_tail) {
+    rx_lost = rx_lost + 1;
+    return;
+  }
+  rx_buf[rx_head] = b;
+  rx_head = next;
+}
+
+ISR(USART0_UDRE_vect) {
+  uint8_t t = tx_tail;
+  if (t == tx_head) {
+    UCSR0B &= (uint8_t)~_BV(UDRIE0);
+    return;
+  }
+  UDR0 = tx_buf[t];
+  tx_tail = (uint8_t)((t + 1) & TX_MASK);
+}
+
+namespace board_detail {
+// 8N1, double speed, RX interrupt on (UDRE interrupt enabled while bytes are queued).
+void uart_init() {
+  UBRR0 = UBRR_VALUE;
+  UCSR0A = _BV(U2X0);
+  UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
+  UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+}
+}  // namespace board_detail
+
+namespace platform {
+
+// Free bytes in the transmit ring.
+uint16_t uart_tx_free() {
+  uint8_t used;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { used = (uint8_t)((tx_head - tx_tail) & TX_MASK); }
+  return (uint16_t)(TX_MASK - used);
+}
+
+// Queues n bytes whole, or nothing.
+bool uart_write(const uint8_t* data, uint8_t n) {
+  if (uart_tx_free() < n) return false;
+  uint8_t h = tx_head;  // only this function moves tx_head
+  for (uint8_t i = 0; i < n; ++i) {
+    tx_buf[h] = data[i];
+    h = (uint8_t)((h + 1) & TX_MASK);
+  }
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    tx_head = h;
+    UCSR0B |= _BV(UDRIE0);
+  }
+  return true;
+}
+
+// Takes one received byte.
+bool uart_read(uint8_t& byte) {
+  uint8_t t = rx_tail;  // only this function moves rx_tail
+  if (t == rx_head) return false;
+  byte = rx_buf[t];
+  rx_tail = (uint8_t)((t + 1) & RX_MASK);
+  return true;
+}
+
+// Bytes lost to a full ring or a hardware overrun.
+uint16_t uart_rx_overflows() {
+  uint16_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = rx_lost; }
+  return v;
+}
+
+}  // namespace platform

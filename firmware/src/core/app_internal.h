@@ -1,0 +1,14 @@
+// Core-internal services of app.cpp used by the command handlers (not part of the board-facing API).
+#pragma once
+#include <stdint.h>
+
+namespace app {
+// Re-derives every module's cached values after the settings changed.
+void configure_all();
+// Worst control-tick duration seen, in CPU cycles (0 when the platform cannot measure).
+uint16_t tick_max();
+// MCUSR bits given to init().
+uint8_t reset_cause();
+// Remembers the frame whose ACK is sent when the EEPROM save finishes.
+void defer_ack(uint8_t seq, uint8_t id);
+}  // namespace app

@@ -1,0 +1,44 @@
+// Compile-time configuration of the softgrip firmware (override with -D on the compiler line).
+#pragma once
+#include <stdint.h>
+
+#ifndef SG_CHANNELS
+#define SG_CHANNELS 4
+#endif
+#if SG_CHANNELS < 1 || SG_CHANNELS > 8
+#error "SG_CHANNELS must be 1..8"
+#endif
+
+#ifndef SG_BAUD
+#define SG_BAUD 250000UL
+#endif
+
+// Git hash (first 8 hex digits) baked in by the build: -DSG_GIT_HASH=0x$(git rev-parse --short=8 HEAD).
+#ifndef SG_GIT_HASH
+#define SG_GIT_HASH 0x00000000UL
+#endif
+
+// UART ring sizes (bytes). The AVR layer and the native shim size their queues with these.
+#ifndef SG_UART_RX_SIZE
+#define SG_UART_RX_SIZE 64
+#endif
+#ifndef SG_UART_TX_SIZE
+#define SG_UART_TX_SIZE 128
+#endif
+
+namespace cfg {
+constexpr uint8_t CHANNELS = SG_CHANNELS;
+constexpr uint8_t FW_MAJOR = 0;
+constexpr uint8_t FW_MINOR = 1;
+constexpr uint8_t FW_PATCH = 0;
+constexpr uint32_t GIT_HASH = SG_GIT_HASH;
+constexpr uint32_t BAUD = SG_BAUD;
+constexpr uint16_t UART_RX_SIZE = SG_UART_RX_SIZE;
+constexpr uint16_t UART_TX_SIZE = SG_UART_TX_SIZE;
+constexpr uint16_t TICK_HZ = 1000;            // control tick rate; 1 tick = 1 ms
+constexpr uint8_t CONTROL_DIV = 4;            // each channel's control law runs every CONTROL_DIV ticks
+constexpr float CONTROL_DT = (float)CONTROL_DIV / TICK_HZ;  // s
+constexpr uint8_t SENSOR_PERSIST = 20;        // ticks a reading must sit at a rail before it is a fault
+constexpr uint8_t ESTOP_PERSIST = 2;          // ticks the e-stop input must read pressed
+constexpr uint8_t SETTLE_TICKS = 20;          // sensor checks start after this many ticks from boot
+}  // namespace cfg

@@ -1,0 +1,145 @@
+#include "safety.h"
+
+#include "channel.h"
+#include "generated/protocol.h"
+#include "sensors.h"
+#include "settings.h"
+
+namespace safety {
+
+using namespace proto;
+
+static constexpr uint16_t bit(uint8_t b) { return (uint16_t)(1u << b); }
+static constexpr uint16_t LATCH = bit(Fault::LINK_LOST) | bit(Fault::ESTOP_INPUT) | bit(Fault::ESTOP_COMMAND) |
+                                  bit(Fault::OVERPRESSURE);
+static constexpr uint8_t CH_LATCH = (1 << ChannelFault::SENSOR_LOW) | (1 << ChannelFault::SENSOR_HIGH) |
+                                    (1 << ChannelFault::OVERPRESSURE);
+
+static uint16_t fault_bits;
+static uint8_t ch_faults[cfg::CHANNELS];
+static uint16_t over_count[cfg::CHANNELS];
+static uint16_t trip_q6[cfg::CHANNELS];  // trip level as filtered ADC counts in Q6 (Q8 readings compared >> 2)
+static uint16_t trip_ticks;
+static uint16_t link_timeout_ticks;
+static uint32_t last_rx;
+static uint8_t estop_count;
+static bool session;
+static bool supply_fitted;
+static uint8_t boot_ticks;
+
+// Global fault bits that latch the whole controller.
+uint16_t latch_mask() { return LATCH; }
+
+// Boot state.
+void reset(bool settings_defaulted, uint8_t reset_cause) {
+  fault_bits = 0;
+  if (settings_defaulted) fault_bits |= bit(Fault::SETTINGS_DEFAULTED);
+  if (reset_cause & (1 << ResetCause::WATCHDOG)) fault_bits |= bit(Fault::WATCHDOG_RESET);
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) ch_faults[c] = 0, over_count[c] = 0;
+  estop_count = 0;
+  session = false;
+  last_rx = 0;
+  boot_ticks = 0;
+}
+
+// Recomputes trip thresholds and timeouts.
+void configure() {
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
+    int32_t q6 = sensors::q8_for_pressure(c, settings::get(Setting::P_TRIP, c)) >> 2;
+    trip_q6[c] = q6 > 0xFFFF ? 0xFFFF : (uint16_t)q6;
+  }
+  trip_ticks = (uint16_t)(settings::get(Setting::TRIP_TIME) * cfg::TICK_HZ + 0.5f);
+  link_timeout_ticks = (uint16_t)(settings::get(Setting::LINK_TIMEOUT) * cfg::TICK_HZ + 0.5f);
+  supply_fitted = sensors::supply_fitted();
+}
+
+// True when channel c's filtered reading is above its trip level.
+static bool over_trip(uint8_t c) { return (uint16_t)(sensors::filtered_q8(c) >> 2) > trip_q6[c]; }
+
+// Latches a fault bit.
+void trip(uint8_t b) {
+  fault_bits |= bit(b);
+  if (bit(b) & LATCH) {
+    for (uint8_t c = 0; c < cfg::CHANNELS; ++c) channel::force_vent(c);
+  }
+}
+
+// One tick of supervision.
+void tick(uint32_t now, bool estop_pressed) {
+  if (estop_pressed) {
+    if (estop_count < 255) ++estop_count;
+    if (estop_count >= cfg::ESTOP_PERSIST && !(fault_bits & bit(Fault::ESTOP_INPUT))) trip(Fault::ESTOP_INPUT);
+  } else {
+    estop_count = 0;
+  }
+  if (session && (uint32_t)(now - last_rx) > link_timeout_ticks && !(fault_bits & bit(Fault::LINK_LOST))) {
+    trip(Fault::LINK_LOST);
+  }
+  if (boot_ticks < cfg::SETTLE_TICKS) {  // let the ADC and the filters settle before judging the sensors
+    ++boot_ticks;
+    return;
+  }
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
+    uint8_t rail = sensors::rail_faults(c);
+    if (rail & ~ch_faults[c]) {
+      ch_faults[c] |= rail;
+      fault_bits |= bit(Fault::SENSOR);
+      channel::force_vent(c);
+    }
+    if (ch_faults[c] & ((1 << ChannelFault::SENSOR_LOW) | (1 << ChannelFault::SENSOR_HIGH))) {
+      over_count[c] = 0;  // a channel with a bad sensor is already vented; its reading means nothing
+      continue;
+    }
+    if (over_trip(c)) {
+      if (over_count[c] < 0xFFFF) ++over_count[c];
+      if (over_count[c] > trip_ticks && !(ch_faults[c] & (1 << ChannelFault::OVERPRESSURE))) {
+        ch_faults[c] |= 1 << ChannelFault::OVERPRESSURE;
+        trip(Fault::OVERPRESSURE);
+      }
+    } else {
+      over_count[c] = 0;
+    }
+  }
+  if (supply_fitted && sensors::rail_faults(sensors::SUPPLY)) fault_bits |= bit(Fault::SUPPLY_SENSOR);
+}
+
+// A verified frame arrived.
+void feed_link(uint32_t now) { last_rx = now; }
+
+// Opens or closes the host session.
+void set_session(bool open, uint32_t now) {
+  session = open;
+  last_rx = now;
+}
+
+// True while a session is open.
+bool session_open() { return session; }
+
+// Global fault bits.
+uint16_t faults() { return fault_bits; }
+
+// True while a latching fault is set.
+bool latched() { return (fault_bits & LATCH) != 0; }
+
+// Channel fault bits.
+uint8_t channel_faults(uint8_t ch) {
+  return (uint8_t)(ch_faults[ch] | (channel::clipped(ch) ? 1 << ChannelFault::SETPOINT_CLIPPED : 0));
+}
+
+// True when channel ch may not leave VENT.
+bool channel_blocked(uint8_t ch) { return (ch_faults[ch] & CH_LATCH) != 0; }
+
+// Releases every fault if no cause remains.
+uint8_t clear() {
+  if ((fault_bits & bit(Fault::ESTOP_INPUT)) && estop_count > 0) return Status::FAULT_LATCHED;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
+    if (sensors::rail_faults(c)) return Status::FAULT_LATCHED;
+    if (over_trip(c)) return Status::FAULT_LATCHED;
+  }
+  if (supply_fitted && sensors::rail_faults(sensors::SUPPLY)) return Status::FAULT_LATCHED;
+  fault_bits = 0;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) ch_faults[c] = 0, over_count[c] = 0;
+  return Status::OK;
+}
+
+}  // namespace safety

@@ -1,0 +1,45 @@
+// Persistent settings: RAM copy of every value, range-checked writes, defaults from the generated flash table,
+// and an EEPROM image [version][count][channels][magic][values f32...][crc16 LE] written a byte at a time.
+#pragma once
+#include <stdint.h>
+
+#include "config.h"
+#include "generated/protocol.h"
+
+namespace settings {
+
+constexpr uint8_t IMAGE_MAGIC = 0x5A;
+constexpr uint16_t EEPROM_BASE = 0;
+// Ticks between two EEPROM byte writes (an ATmega2560 EEPROM write takes 3.4 ms; waiting 4 ms never blocks).
+constexpr uint8_t WRITE_SPACING = 4;
+
+// RAM slots: the schema has PER_CHANNEL per-channel and GLOBAL global settings (checked by init() and the tests;
+// raise them when the schema grows).
+constexpr uint8_t PER_CHANNEL = 12;
+constexpr uint8_t GLOBAL = 17;
+constexpr uint8_t MAX_SLOTS = PER_CHANNEL * cfg::CHANNELS + GLOBAL;
+// Number of RAM slots in use (0 when the schema outgrew MAX_SLOTS: a build error caught by the tests).
+uint8_t slots();
+
+// Fills the slot map and loads the defaults (no storage access).
+void init();
+// Reads the EEPROM image; on a bad version, size, CRC or out-of-range value loads defaults and returns false.
+bool load();
+// Loads every default from the flash table into RAM.
+void load_defaults();
+// Value of setting id for channel ch (ch ignored for global settings). No checks: callers pass valid ids.
+float get(uint8_t id, uint8_t ch = 0);
+// Checks id/channel (CHANNEL_ALL = every channel for per-channel settings) without reading; returns a Status.
+uint8_t check_address(uint8_t id, uint8_t ch, bool allow_all);
+// Range-checks and stores a value; returns proto::Status::OK or the refusal code (nothing changes on refusal).
+uint8_t set(uint8_t id, uint8_t ch, float value);
+// True while an EEPROM save is in progress.
+bool saving();
+// Starts writing the image; returns BUSY when a save is already running.
+uint8_t save_begin();
+// Advances the save by at most one written byte; returns true once when the save finished (result in *status).
+bool save_step(uint32_t now_ticks, uint8_t* status);
+// Size of the EEPROM image in bytes.
+uint16_t image_size();
+
+}  // namespace settings

@@ -1,0 +1,141 @@
+#include "test_platform.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "app.h"
+#include "platform.h"
+
+namespace sim {
+
+Plant plant;
+Outputs out;
+bool estop_pressed;
+uint32_t tx_bytes_per_tick = 25;
+std::vector<uint8_t> tx_wire;
+std::deque<uint8_t> rx_queue;
+static std::deque<uint8_t> tx_queue;
+uint8_t eeprom[4096];
+uint32_t eeprom_writes;
+std::vector<uint32_t> eeprom_write_ticks;
+uint32_t now_ticks;
+static uint16_t rx_lost;
+
+// Fresh plant, outputs, UART and time.
+void reset(bool wipe_eeprom) {
+  plant = Plant();
+  out = Outputs();
+  estop_pressed = false;
+  tx_bytes_per_tick = 25;
+  tx_wire.clear();
+  tx_queue.clear();
+  rx_queue.clear();
+  now_ticks = 0;
+  rx_lost = 0;
+  eeprom_writes = 0;
+  eeprom_write_ticks.clear();
+  if (wipe_eeprom) memset(eeprom, 0xFF, sizeof(eeprom));
+}
+
+// Boots the firmware.
+void boot(uint8_t reset_cause) { app::init(reset_cause); }
+
+// ADC reading of pressure pa with the default transfer (0.04 + 1.2858e-6 * p) * 1024.
+uint16_t adc_for(double pa) {
+  double f = 0.04 + 1.2858e-6 * pa;
+  double raw = floor(f * 1024.0);
+  if (raw < 0) raw = 0;
+  if (raw > 1023) raw = 1023;
+  return (uint16_t)raw;
+}
+
+// Advances the plant by dt with the current coil states.
+static void plant_step(double dt) {
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
+    double& p = plant.p[c];
+    bool exhaust_sealed = out.exhaust[c];
+    if (out.valve[c]) {
+      p += (plant.supply_pa - p) * (1.0 - exp(-dt / plant.tau_fill));
+    } else if (!exhaust_sealed) {
+      p += (0.0 - p) * (1.0 - exp(-dt / plant.tau_vent));
+    } else {
+      p += (0.0 - p) * (1.0 - exp(-dt / plant.leak_tau));
+    }
+  }
+}
+
+// One tick.
+void step() {
+  for (int i = 0; i < 4; ++i) plant_step(0.00025);
+  ++now_ticks;
+  app::tick();
+  app::poll();
+  for (uint32_t i = 0; i < tx_bytes_per_tick && !tx_queue.empty(); ++i) {
+    tx_wire.push_back(tx_queue.front());
+    tx_queue.pop_front();
+  }
+}
+
+// n ticks.
+void run(uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) step();
+}
+
+}  // namespace sim
+
+namespace platform {
+
+using namespace sim;
+
+uint32_t micros() { return now_ticks * 1000u; }
+
+uint16_t adc_raw(uint8_t index) {
+  if (index < cfg::CHANNELS) {
+    if (plant.sensor_override[index] >= 0) return (uint16_t)plant.sensor_override[index];
+    return adc_for(plant.p[index]);
+  }
+  if (index == 4 && cfg::CHANNELS <= 4) return adc_for(plant.supply_sensor_pa);
+  if (index >= 8 && index < 8 + cfg::CHANNELS) return plant.pot[index - 8];
+  return 0;
+}
+
+void set_valve(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.valve[ch] = on; }
+void set_exhaust(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.exhaust[ch] = on; }
+void set_pump(uint8_t duty) { out.pump = duty; }
+void set_led(bool on) { out.led = on; }
+bool estop_input() { return estop_pressed; }
+
+uint16_t uart_tx_free() { return (uint16_t)(cfg::UART_TX_SIZE - 1 - tx_queue.size()); }
+
+bool uart_write(const uint8_t* data, uint8_t n) {
+  if (uart_tx_free() < n) return false;
+  for (uint8_t i = 0; i < n; ++i) tx_queue.push_back(data[i]);
+  return true;
+}
+
+bool uart_read(uint8_t& byte) {
+  if (rx_queue.empty()) return false;
+  byte = rx_queue.front();
+  rx_queue.pop_front();
+  return true;
+}
+
+uint16_t uart_rx_overflows() { return rx_lost; }
+void watchdog_kick() {}
+
+void storage_read(uint16_t addr, uint8_t* dst, uint16_t n) {
+  for (uint16_t i = 0; i < n; ++i) dst[i] = eeprom[(addr + i) % sizeof(eeprom)];
+}
+
+void storage_write(uint16_t addr, const uint8_t* src, uint16_t n) {
+  for (uint16_t i = 0; i < n; ++i) {
+    eeprom[(addr + i) % sizeof(eeprom)] = src[i];
+    ++eeprom_writes;
+    eeprom_write_ticks.push_back(now_ticks);
+  }
+}
+
+void tick_marker(bool) {}
+uint16_t tick_cycles() { return 0; }
+
+}  // namespace platform

@@ -1,0 +1,122 @@
+"""Firmware budgets and link figures: flash and static RAM of the AVR build against 32 KB / 2 KB, frame-parser
+fuzz throughput over >= 10^6 random and mutated frames (and that no unverified frame was acted on), and the
+telemetry frame size on the wire at 4 channels with the resulting maximum frame rate at 250000 Bd.
+Tick cycles and the measured lossless telemetry rate come from the emulator's bench module."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from . import Figure
+
+ROOT = Path(__file__).resolve().parents[3]
+FIRMWARE = ROOT / "firmware"
+ELF = ROOT / "build" / "firmware" / "softgrip-mega2560.elf"
+FLASH_BUDGET = 32 * 1024
+RAM_BUDGET = 2 * 1024
+FUZZ_FRAMES = 1_000_000
+BAUD = 250_000
+
+
+# Sources of the native test program: the portable core plus firmware/test.
+def native_sources() -> list[Path]:
+    return sorted((FIRMWARE / "src" / "core").glob("*.cpp")) + sorted((FIRMWARE / "test").glob("*.cpp"))
+
+
+# Compiles the core and its test program with the host g++ (in parallel, rebuilt when a source is newer).
+def compile_native(out: Path, sanitize: bool, channels: int = 4) -> Path:
+    gxx = shutil.which("g++")
+    if not gxx:
+        raise RuntimeError("g++ not found: install the Debian package g++")
+    flags = ["-std=c++11", "-Wall", "-Wextra", "-Werror", f"-DSG_CHANNELS={channels}",
+             f"-I{FIRMWARE / 'src'}", f"-I{FIRMWARE / 'src' / 'core'}", f"-I{FIRMWARE / 'test'}"]
+    flags += ["-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"] if sanitize else ["-O2"]
+    sources = native_sources()
+    headers = list((FIRMWARE / "src").rglob("*.h")) + list((FIRMWARE / "test").glob("*.h"))
+    newest = max(p.stat().st_mtime for p in sources + headers)
+    stamp = out.with_suffix(".flags")
+    if out.exists() and out.stat().st_mtime >= newest and stamp.exists() and stamp.read_text() == " ".join(flags):
+        return out
+    objdir = out.parent / (out.name + ".obj")
+    objdir.mkdir(parents=True, exist_ok=True)
+
+    def compile_one(src: Path) -> Path:
+        obj = objdir / (src.parent.name + "_" + src.stem + ".o")
+        r = subprocess.run([gxx, *flags, "-c", str(src), "-o", str(obj)], capture_output=True, text=True)
+        if r.returncode:
+            raise RuntimeError(f"g++ failed on {src.name}:\n{r.stderr}")
+        return obj
+
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+        objs = list(pool.map(compile_one, sources))
+    link = flags + (["-fsanitize=address,undefined"] if sanitize else [])
+    r = subprocess.run([gxx, *link, *map(str, objs), "-o", str(out)], capture_output=True, text=True)
+    if r.returncode:
+        raise RuntimeError(f"link failed:\n{r.stderr}")
+    stamp.write_text(" ".join(flags))
+    return out
+
+
+# Runs `make firmware` (Debian avr-gcc) and returns the ELF.
+def build_firmware(extra: list[str] | None = None) -> Path:
+    r = subprocess.run(["make", "-s", "-j2", "firmware", *(extra or [])], cwd=ROOT, capture_output=True, text=True)
+    if r.returncode:
+        raise RuntimeError(f"make firmware failed:\n{r.stdout}\n{r.stderr}")
+    return ELF
+
+
+# Section sizes of an AVR ELF: flash = .text + .data, static RAM = .data + .bss + .noinit.
+def avr_sizes(elf: Path) -> dict[str, int]:
+    out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True).stdout
+    sec = {m.group(1): int(m.group(2)) for m in re.finditer(r"^\.(\w+)\s+(\d+)", out, re.M)}
+    text, data, bss, noinit = (sec.get(k, 0) for k in ("text", "data", "bss", "noinit"))
+    return {"text": text, "data": data, "bss": bss, "noinit": noinit, "flash": text + data,
+            "ram": data + bss + noinit}
+
+
+# Runs the native fuzz (parser level + a share through the whole core) and returns its JSON counts.
+def fuzz(binary: Path, frames: int, seed: int = 1) -> dict:
+    r = subprocess.run([str(binary), "fuzz", str(frames), str(seed)], capture_output=True, text=True, timeout=600)
+    result = json.loads(r.stdout.strip().splitlines()[-1])
+    result["returncode"] = r.returncode
+    return result
+
+
+# Notes ("key=value") printed by one native test case.
+def case_notes(binary: Path, case: str) -> dict[str, float]:
+    r = subprocess.run([str(binary), "run", case], capture_output=True, text=True, timeout=120)
+    return {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", r.stdout)}
+
+
+def run() -> list[Figure]:
+    figs = []
+    sizes = avr_sizes(build_firmware())
+    figs.append(Figure("firmware flash (text + data)", sizes["flash"], "B", f"<= {FLASH_BUDGET}",
+                       sizes["flash"] <= FLASH_BUDGET, note=f"ATmega2560 has 256 KB; {sizes['text']} text"))
+    figs.append(Figure("firmware static RAM (data + bss)", sizes["ram"], "B", f"<= {RAM_BUDGET}",
+                       sizes["ram"] <= RAM_BUDGET,
+                       note=f"data {sizes['data']}, bss {sizes['bss']}, noinit {sizes['noinit']}; 8 KB on chip"))
+    binary = compile_native(ROOT / "build" / "firmware" / "native" / "core_bench", sanitize=False)
+    f = fuzz(binary, FUZZ_FRAMES)
+    figs.append(Figure("frame parser fuzz throughput", round(f["frames_per_s"]), "frames/s",
+                       baseline=f"{f['frames']} frames ({f['bytes']} B): {f['intact']} intact, {f['mutated']} "
+                                f"mutated, {f['garbage']} garbage, {f['overlong']} overlong",
+                       note="host g++ -O2, one core"))
+    figs.append(Figure("unverified frames acted on (fuzz)", f["unverified_acted"], "frames", "== 0",
+                       f["unverified_acted"] == 0 and f["returncode"] == 0,
+                       note=f"intact rejected {f['intact_rejected']}, CRC-16 collisions {f['crc_collisions']}, "
+                            f"whole-core share {f['app_frames']} frames, {f['app_acks']} ACKs for "
+                            f"{f['app_verified']} verified"))
+    notes = case_notes(binary, "telemetry_wire_size")
+    wire = notes["wire_B"]
+    rate = BAUD / 10 / wire
+    figs.append(Figure("telemetry frame on the wire, 4 channels", wire, "B",
+                       note=f"payload {notes['payload_B']:.0f} B + seq, id, CRC, COBS byte, delimiter"))
+    figs.append(Figure("max telemetry rate at 250000 Bd (8N1)", round(rate, 1), "frames/s", ">= 500", rate >= 500,
+                       note="line-rate bound; the emulator bench measures the lossless rate"))
+    return figs

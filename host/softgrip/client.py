@@ -71,6 +71,10 @@ class Status:
         return fault_names(self.faults)
 
 
+# Fault bits that only inform (they never latch the controller); plots and verdicts leave them out.
+INFORMATIONAL_FAULTS = (1 << P.Fault.SETTINGS_DEFAULTED) | (1 << P.Fault.WATCHDOG_RESET)
+
+
 # Names of the global fault bits set in a fault word.
 def fault_names(faults: int) -> list[str]:
     return [f.name for f in P.Fault if faults >> f.value & 1]

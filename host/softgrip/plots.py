@@ -9,6 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .client import INFORMATIONAL_FAULTS  # noqa: E402
 from .logs import Log  # noqa: E402
 
 
@@ -31,7 +32,8 @@ def plot_log(log: Log, out: str | Path, title: str | None = None) -> Path:
         ax_f.step(t, (log.channel_faults[:, i] > 0) * (i + 1), where="post", color=c, lw=0.8)
     if np.isfinite(log.supply).any() and np.nanmax(log.supply) > 0:
         ax_p.plot(t, log.supply / 1e3, ":", color="0.4", lw=0.8, label="supply")
-    ax_f.step(t, (log.faults > 0) * (n + 1), where="post", color="k", lw=1.0)
+    latching = (log.faults.astype(np.int64) & ~INFORMATIONAL_FAULTS) > 0
+    ax_f.step(t, latching * (n + 1), where="post", color="k", lw=1.0)
     lost = np.flatnonzero(log.gap > 0)
     for k in lost:
         ax_p.axvline(t[k], color="red", lw=0.5, alpha=0.6)

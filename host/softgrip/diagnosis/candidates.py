@@ -1,0 +1,208 @@
+"""The candidate-effect library: each effect is a documented augmentation of the plant with a few
+parameters and physical bounds (docs/diagnosis.md, "Candidate library").
+
+Two kinds: `plant` effects change the plant's configuration through softgrip.plant's parameter overrides
+(softgrip.plant.Override per channel, or a global config edit) and need a new replay; `output` effects act
+on the replayed signals (sensor and finger-mechanics effects that do not feed back on the pneumatics)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import lfilter
+
+from ..plant import PlantConfig
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    unit: str
+    lo: float
+    hi: float
+    neutral: float                 # the value at which the effect is absent
+    scope: str = "channel"         # "channel": one value per active channel; "global": one value
+    doc: str = ""
+
+
+@dataclass
+class Candidate:
+    name: str
+    subsystem: str                 # sensor, valve, tubing, chamber, finger mechanics, pump
+    kind: str                      # "plant" or "output"
+    params: tuple
+    signals: tuple                 # which measured signals it can change: pressure, angle, supply
+    doc: str
+    edits: object = None           # plant kind: (values, config) -> (global_edits, channel_edits)
+    apply: object = None           # output kind: (signals, values, context) -> None (edits in place)
+    stage: str = "sample"          # output kind: "tick" (before sampling) or "sample"
+    neutral_config: dict = field(default_factory=dict)
+
+
+# ---- plant effects -------------------------------------------------------------------------------------
+
+def _valve_timing(v, cfg):
+    return {}, {"valve.delay_on": v["delay_on"], "valve.delay_off": v["delay_off"]}
+
+
+def _valve_flow(v, cfg):
+    return {}, {"valve.conductance": cfg.valve.conductance * v["supply_factor"],
+                "valve.exhaust_conductance": cfg.valve.exhaust_conductance * v["exhaust_factor"]}
+
+
+def _tube(v, cfg):
+    return {}, {"tube.length": v["length"], "tube.inner_diameter": v["inner_diameter"]}
+
+
+def _leak(v, cfg):
+    return {}, {"chamber.leak_conductance": v["conductance"]}
+
+
+def _pump(v, cfg):
+    return {"pump.free_flow": cfg.pump.free_flow * v["flow_factor"], "pump.max_pressure": v["max_pressure"]}, {}
+
+
+def _polytropic(v, cfg):
+    return {"chamber.polytropic_index": v["index"]}, {}
+
+
+# ---- output effects ------------------------------------------------------------------------------------
+
+def _offset_gain(sig, v, ctx):
+    sig["pressure"] = sig["pressure"] * v["gain"] + v["offset"]
+
+
+def _supply_sag(sig, v, ctx):
+    # ratiometric sensor on a rail that sags by `sag` while the pump runs; the ADC reference does not
+    k = 1.0 - v["sag"] * ctx["pump"][:, None]
+    p0 = ctx["p_zero"]
+    sig["pressure"] = (sig["pressure"] + p0) * k - p0
+    if sig.get("supply") is not None:
+        sig["supply"] = (sig["supply"] + p0) * k[:, 0] - p0
+
+
+def _sensor_lag(sig, v, ctx):
+    out = sig["pressure"].copy()
+    for c, tau in enumerate(np.atleast_1d(v["tau"])):
+        if tau > 0:
+            a = 1.0 - np.exp(-ctx["dt_tick"] / tau)
+            out[:, c] = lfilter([a], [1.0, -(1.0 - a)], sig["pressure"][:, c], zi=[(1 - a) * sig["pressure"][0, c]])[0]
+    sig["pressure"] = out
+
+
+def _creep(sig, v, ctx):
+    th = sig["angle"]
+    out = th.copy()
+    for c in range(th.shape[1]):
+        g, tau = float(v["fraction"][c]), float(v["tau"][c])
+        if g > 0:
+            a = 1.0 - np.exp(-ctx["dt_sample"] / tau)
+            out[:, c] += lfilter([a * g], [1.0, -(1.0 - a)], th[:, c])
+    sig["angle"] = out
+
+
+def _hysteresis(sig, v, ctx):
+    th = sig["angle"]
+    out = th.copy()
+    for c in range(th.shape[1]):
+        r = float(v["width"][c])
+        if r > 0:
+            out[:, c] = play(th[:, c], r)
+    sig["angle"] = out
+
+
+def _stiffening(sig, v, ctx):
+    th = sig["angle"]
+    sig["angle"] = th / (1.0 + v["beta"] * th * th)
+
+
+def _payload(sig, v, ctx):
+    th = sig["angle"]
+    sig["angle"] = th - v["torque"] * np.sin(0.5 * th)
+
+
+# Play (backlash) operator of half-width r: the output follows x but lags by r when x reverses.
+def play(x: np.ndarray, r: float) -> np.ndarray:
+    y = np.empty_like(x)
+    prev = float(x[0])
+    xs = x.tolist()
+    for i, xi in enumerate(xs):
+        if xi - r > prev:
+            prev = xi - r
+        elif xi + r < prev:
+            prev = xi + r
+        y[i] = prev
+    return y
+
+
+# The library for a plant config (bounds and neutral values refer to its nominal parameters).
+def library(cfg: PlantConfig) -> list[Candidate]:
+    v, t = cfg.valve, cfg.tube
+    return [
+        Candidate("sensor_offset_gain", "sensor", "output",
+                  (Param("offset", "Pa", -30e3, 30e3, 0.0, doc="reading offset"),
+                   Param("gain", "1", 0.7, 1.4, 1.0, doc="reading gain")),
+                  ("pressure",), "Pressure reading p' = gain p + offset (zero drift, span error, wrong calibration).",
+                  apply=_offset_gain),
+        Candidate("supply_sag", "sensor", "output",
+                  (Param("sag", "1", -0.15, 0.25, 0.0, scope="global",
+                         doc="fractional drop of the sensor supply while the pump runs"),),
+                  ("pressure", "supply"), "Ratiometric sensors on a 5 V rail that sags while the pump runs "
+                  "(the ADC reference does not): p' = (p + p0)(1 - sag pump) - p0, p0 = zero/slope.",
+                  apply=_supply_sag),
+        Candidate("sensor_lag", "sensor", "output",
+                  (Param("tau", "s", 0.0, 0.3, 0.0, doc="extra first-order lag of the reading"),),
+                  ("pressure",), "Extra first-order sensor lag (long sensor port, slow filter).",
+                  apply=_sensor_lag, stage="tick"),
+        Candidate("valve_timing", "valve", "plant",
+                  (Param("delay_on", "s", 0.0, 0.04, v.delay_on, doc="coil energised -> open"),
+                   Param("delay_off", "s", 0.0, 0.04, v.delay_off, doc="coil released -> closed")),
+                  ("pressure", "angle", "supply"), "Valve dead times (the minimum pulse follows from them: a pulse "
+                  "shorter than delay_on never opens the valve).", edits=_valve_timing),
+        Candidate("valve_flow", "valve", "plant",
+                  (Param("supply_factor", "1", 0.15, 3.0, 1.0, doc="P->A sonic conductance / nominal"),
+                   Param("exhaust_factor", "1", 0.15, 3.0, 1.0, doc="A->R sonic conductance / nominal")),
+                  ("pressure", "angle", "supply"), "Valve flow capacity (ISO 6358 C) differs from nominal.",
+                  edits=_valve_flow),
+        Candidate("tube", "tubing", "plant",
+                  (Param("length", "m", 0.05, 6.0, t.length, doc="valve-to-finger tube length"),
+                   Param("inner_diameter", "m", 1.0e-3, 6.0e-3, t.inner_diameter, doc="tube bore")),
+                  ("pressure", "angle", "supply"), "Tube volume and resistance (lumped: volume pi D^2 L / 4, "
+                  "conductance from the bore and friction) in series with the valve.", edits=_tube),
+        Candidate("leak", "chamber", "plant",
+                  (Param("conductance", "m^3/(s Pa)", 0.0, 3e-9, 0.0, doc="ISO 6358 C of a leak to atmosphere"),),
+                  ("pressure", "angle", "supply"), "A leak from the chamber to atmosphere (orifice, b = 0.5).",
+                  edits=_leak),
+        Candidate("pump", "pump", "plant",
+                  (Param("flow_factor", "1", 0.1, 3.0, 1.0, scope="global", doc="free flow / nominal"),
+                   Param("max_pressure", "Pa", 50e3, 1.2e6, cfg.pump.max_pressure, scope="global",
+                         doc="dead-head pressure")),
+                  ("pressure", "angle", "supply"), "Pump curve (linear flow-pressure line: free flow and dead-head "
+                  "pressure) and so the supply droop under load.", edits=_pump),
+        Candidate("polytropic", "chamber", "plant",
+                  (Param("index", "1", 1.0, 1.4, cfg.chamber.polytropic_index, scope="global",
+                         doc="polytropic exponent of the chamber air"),),
+                  ("pressure", "angle", "supply"), "Polytropic exponent of filling and venting "
+                  "(1 isothermal, 1.4 adiabatic).", edits=_polytropic),
+        Candidate("creep", "finger mechanics", "output",
+                  (Param("fraction", "1", 0.0, 0.6, 0.0, doc="long-term extra angle / instantaneous angle"),
+                   Param("tau", "s", 0.05, 120.0, 5.0, doc="creep time constant")),
+                  ("angle",), "Viscoelastic creep, one time constant: tau dc/dt = fraction theta - c.",
+                  apply=_creep),
+        Candidate("hysteresis", "finger mechanics", "output",
+                  (Param("width", "rad", 0.0, 0.6, 0.0, doc="half-width of the play operator"),),
+                  ("angle",), "Rate-independent hysteresis: a play operator on the angle.", apply=_hysteresis),
+        Candidate("stiffening", "finger mechanics", "output",
+                  (Param("beta", "1/rad^2", 0.0, 1.0, 0.0, doc="strain-stiffening coefficient"),),
+                  ("angle",), "Strain stiffening beyond Neo-Hookean: theta' = theta / (1 + beta theta^2).",
+                  apply=_stiffening),
+        Candidate("payload", "finger mechanics", "output",
+                  (Param("torque", "rad", 0.0, 2.0, 0.0, doc="payload moment / bending stiffness"),),
+                  ("angle",), "Payload or gravity torque at the tip (rigid-link lever): "
+                  "theta' = theta - torque sin(theta / 2).", apply=_payload),
+    ]
+
+
+# Names of the library's candidates.
+def names(cfg: PlantConfig | None = None) -> list[str]:
+    return [c.name for c in library(cfg or PlantConfig())]

@@ -1,0 +1,248 @@
+"""The data the diagnosis compares: logs with fitting and held-out rows, their replays, the noise floor,
+and the residual of a model (a list of candidate effects with parameter values)."""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+
+from ..plant import PlantConfig
+from .logdata import LogData
+from .pwm import TICK
+from .simulate import Simulator
+
+WARMUP = 0.5          # s at the start of each log left out (the replay starts at rest)
+PHASE_WINDOW = 20.0   # s of each log used to fit the PWM phase
+JUMP_WINDOW = 0.06    # s after a duty jump to/from 0 or 1 left out of the comparison
+BLOCK = 2.0           # s, held-out blocks of the significance test
+SIGNALS = ("pressure", "angle", "supply")
+
+
+@dataclass
+class Entry:
+    log: LogData
+    sim: Simulator
+    fit: np.ndarray        # (N,) bool rows used for fitting
+    hold: np.ndarray       # (N,) bool rows used for scoring
+    fit_ticks: int         # ticks a fitting replay needs
+
+
+class Dataset:
+    """Fitting and held-out data; `residual(model, role)` is the normalised residual vector."""
+
+    def __init__(self, logs: list[LogData], holdout: list[LogData], config: PlantConfig,
+                 fit_seconds: float = 120.0, substep: float = 0.25e-3):
+        self.config = copy.deepcopy(config)
+        self.entries: list[Entry] = []
+        self.split = ""
+        if holdout:
+            pairs = [(lg, "fit") for lg in logs] + [(lg, "hold") for lg in holdout]
+            self.split = f"{len(logs)} fitting log(s), {len(holdout)} held-out log(s)"
+        elif len(logs) >= 2:
+            pairs = [(lg, "fit") for lg in logs[:-1]] + [(logs[-1], "hold")]
+            self.split = f"{len(logs) - 1} fitting log(s); the last log ({logs[-1].name}) held out"
+        else:
+            pairs = [(logs[0], "split")]
+            self.split = f"one log: fitted on the first part (up to {fit_seconds:.0f} s, at most half), scored on the rest"
+        chans = {lg.channels for lg, _ in pairs}
+        if len(chans) != 1:
+            raise ValueError(f"the logs have different channel counts: {sorted(chans)}")
+        self.channels = chans.pop()
+        for lg, role in pairs:
+            sim = Simulator(lg, self.config, substep=min(self.config.max_substep, substep))
+            ok = (lg.time >= WARMUP) & np.isfinite(lg.pressure).all(axis=1) & ~_jump_rows(lg)
+            if role == "fit":
+                fit, hold = ok, np.zeros_like(ok)
+            elif role == "hold":
+                fit, hold = np.zeros_like(ok), ok
+            else:
+                cut = min(lg.duration / 2.0, fit_seconds)
+                fit, hold = ok & (lg.time < cut), ok & (lg.time >= cut)
+            last = np.flatnonzero(fit)
+            fit_ticks = int(sim.sample_tick[last[-1]]) + 2 if len(last) else 0
+            self.entries.append(Entry(lg, sim, fit, hold, fit_ticks))
+        self.active = np.zeros(self.channels, dtype=bool)
+        for e in self.entries:
+            self.active |= e.log.active()
+        self.has = {"pressure": True,
+                    "angle": any(e.log.angle is not None for e in self.entries),
+                    "supply": all(e.log.supply is not None for e in self.entries)}
+        self.period_rows = [max(1, int(round(e.log.rate * e.sim.period * TICK))) for e in self.entries]
+        self._cache: dict = {}
+        self.fit_phases()
+        self.floor = self.noise_floor()
+
+    # --- replay and signals ------------------------------------------------------------------------
+    # Simulated signals at the log rows for a model (list of (Candidate, values)) and ticks n_ticks.
+    def simulate(self, k: int, model, n_ticks: int | None = None) -> dict:
+        e = self.entries[k]
+        ge, ce = {}, {}
+        for cand, vals in model:
+            if cand.kind == "plant":
+                g, c = cand.edits(vals, self.config)
+                ge.update(g)
+                ce.update(c)
+        key = (k, n_ticks, tuple(sorted((p, float(v)) for p, v in ge.items())),
+               tuple(sorted((p, tuple(np.round(np.asarray(v, dtype=float), 15))) for p, v in ce.items())))
+        raw = self._cache.get(key)
+        if raw is None:
+            raw = e.sim.run(ge, {p: np.asarray(v, dtype=float) for p, v in ce.items()}, n_ticks)
+            if len(self._cache) > 64:
+                self._cache.clear()
+            self._cache[key] = raw
+        n = raw["n_ticks"]
+        ctx = {"dt_tick": TICK, "dt_sample": 1.0 / e.log.rate, "p_zero": e.log.settings["sensor_zero"] /
+               e.log.settings["sensor_slope"]}
+        tick = {"pressure": raw["reading"]}
+        for cand, vals in model:
+            if cand.kind == "output" and cand.stage == "tick":
+                ctx["pump"] = e.sim.pump_ticks[:n]
+                cand.apply(tick, vals, ctx)
+        rows = np.flatnonzero(e.sim.sample_tick < n)
+        idx = e.sim.sample_tick[rows]
+        sig = {"pressure": tick["pressure"][idx], "angle": raw["angle"][idx], "supply": raw["supply"][idx]}
+        ctx["pump"] = e.log.pump[rows]
+        for cand, vals in model:
+            if cand.kind == "output" and cand.stage == "sample":
+                cand.apply(sig, vals, ctx)
+        sig["rows"] = rows
+        return sig
+
+    # Measured signals of entry k (rows), the simulated ones and both period-averaged.
+    def compare(self, k: int, model, n_ticks: int | None = None) -> dict:
+        e = self.entries[k]
+        sim = self.simulate(k, model, n_ticks)
+        rows = sim["rows"]
+        m = self.period_rows[k]
+        out = {"rows": rows}
+        for s in SIGNALS:
+            if not self.has[s]:
+                continue
+            meas = {"pressure": e.log.pressure, "angle": e.log.angle, "supply": e.log.supply}[s]
+            if meas is None:
+                continue
+            meas = meas[rows]
+            simv = sim[s]
+            if meas.ndim == 1:
+                meas, simv = meas[:, None], simv[:, None]
+            out[s] = (uniform_filter1d(np.nan_to_num(meas), m, axis=0, mode="nearest"),
+                      uniform_filter1d(simv, m, axis=0, mode="nearest"))
+        return out
+
+    # Normalised residual (floor units) over the role's rows: vector, channel id per element (-1 shared),
+    # and the row index of each element.
+    def residual(self, model, role: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        parts, chans, rowid, entry = [], [], [], []
+        for k, e in enumerate(self.entries):
+            mask = e.fit if role == "fit" else e.hold
+            if not mask.any():
+                continue
+            cmp = self.compare(k, model, e.fit_ticks if role == "fit" else None)
+            rows = cmp["rows"]
+            sel = mask[rows]
+            for s in SIGNALS:
+                if s not in cmp:
+                    continue
+                meas, sim = cmp[s]
+                r = (meas - sim) / self.floor[s]
+                for c in range(r.shape[1]):
+                    if s != "supply" and not self.active[c]:
+                        continue
+                    parts.append(r[sel, c])
+                    chans.append(np.full(sel.sum(), -1 if s == "supply" else c))
+                    rowid.append(rows[sel])
+                    entry.append(np.full(sel.sum(), k))
+        if not parts:
+            return np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros(0, int)
+        return np.concatenate(parts), np.concatenate(chans), np.concatenate(rowid), np.concatenate(entry)
+
+    # --- nuisance: PWM phase, noise floor -------------------------------------------------------------
+    # Fits each log's soft-PWM phase per channel on its first PHASE_WINDOW seconds with the nominal plant.
+    def fit_phases(self) -> None:
+        for k, e in enumerate(self.entries):
+            P = e.sim.period
+            n_ticks = min(e.sim.n_ticks, int(PHASE_WINDOW / TICK))
+            rows = np.flatnonzero((e.sim.sample_tick < n_ticks) & (e.log.time >= WARMUP))
+            if len(rows) < 10 or P <= 1:
+                continue
+
+            def cost(phase):
+                e.sim.set_phase(phase)
+                raw = e.sim.run(n_ticks=n_ticks)
+                r = e.log.pressure[rows] - raw["reading"][e.sim.sample_tick[rows]]
+                return np.nanmean(r * r, axis=0)
+
+            step = max(1, P // 10)
+            grid = list(range(0, P, step))
+            costs = np.array([cost(np.full(self.channels, g)) for g in grid])
+            best = np.array(grid)[np.argmin(costs, axis=0)]
+            cur = cost(best)
+            for d in [x for x in range(-step + 1, step) if x != 0]:
+                trial = (best + d) % P
+                c2 = cost(trial)
+                better = c2 < cur
+                best = np.where(better, trial, best)
+                cur = np.where(better, c2, cur)
+            e.sim.set_phase(best)
+        self._cache.clear()
+
+    # Noise-and-quantisation floor (signal units) of the period-averaged comparison, from the data.
+    def noise_floor(self) -> dict:
+        sig_p, sig_a, sig_s = [], [], []
+        lsb = 1.0 / (1024.0 * self.entries[0].log.settings["sensor_slope"])
+        m = self.period_rows[0]
+        for e in self.entries:
+            lg = e.log
+            rest = _rest_rows(lg)
+            for c in range(lg.channels):
+                r = rest[:, c] & (lg.time >= WARMUP)
+                if r.sum() >= 50:
+                    x = lg.pressure[r, c]
+                    sig_p.append(np.std(x - np.median(x)))
+                    if lg.angle is not None:
+                        sig_a.append(np.nanstd(lg.angle[r, c]))
+                else:
+                    sig_p.append(_mad_noise(lg.pressure[:, c]))
+                    if lg.angle is not None:
+                        sig_a.append(_mad_noise(lg.angle[:, c]))
+            if lg.supply is not None:
+                sig_s.append(_mad_noise(lg.supply))
+        sp = float(np.median(sig_p)) if sig_p else lsb
+        floor = {"pressure": float(np.sqrt(sp * sp / m + lsb * lsb / 12.0))}
+        sa = float(np.median(sig_a)) if sig_a else np.radians(0.5)
+        # the angle can be no better than the pressure it follows: add the pressure floor through dtheta/dp
+        pl = self.entries[0].sim.plant
+        slope = float(np.median(np.diff(pl.T[0][:8])) / pl.P[0, 12 + 7])
+        floor["angle"] = float(max(np.sqrt(sa * sa / m + (slope * floor["pressure"]) ** 2), np.radians(0.1)))
+        ss = float(np.median(sig_s)) if sig_s else sp
+        floor["supply"] = float(np.sqrt(ss * ss / m + lsb * lsb / 12.0))
+        self.noise = {"pressure_rms": sp, "angle_rms": sa, "supply_rms": ss, "lsb": lsb}
+        return floor
+
+
+# Rows within JUMP_WINDOW after a duty jump to or from 0 or 1: the log cannot say within a frame when the
+# valve switched, and a few ms of timing there outweigh every effect (see docs/diagnosis.md).
+def _jump_rows(lg: LogData) -> np.ndarray:
+    d = lg.duty
+    jump = np.zeros(len(d), dtype=bool)
+    jump[1:] = np.any((np.abs(np.diff(d, axis=0)) > 0.3) & ((d[1:] <= 0) | (d[1:] >= 1) | (d[:-1] <= 0) |
+                                                             (d[:-1] >= 1)), axis=1)
+    n = max(1, int(JUMP_WINDOW * lg.rate))
+    hits = np.convolve(jump.astype(float), np.ones(n), mode="full")[:len(d)]
+    return hits > 0
+
+
+# Rows where a channel has been vented for at least 0.5 s and reads near zero (nothing but noise).
+def _rest_rows(lg: LogData) -> np.ndarray:
+    n = max(1, int(0.5 * lg.rate))
+    off = (lg.duty <= 0.0).astype(float)
+    run = uniform_filter1d(off, n, axis=0, origin=(n - 1) // 2, mode="nearest") >= 1.0 - 1e-9
+    return run & (np.abs(np.nan_to_num(lg.pressure)) < 3000.0)
+
+
+# Noise estimate of a signal from its second differences (robust to slow signal content).
+def _mad_noise(x: np.ndarray) -> float:
+    d = np.diff(np.nan_to_num(x), 2)
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0)) if len(d) else 0.0

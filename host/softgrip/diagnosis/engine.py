@@ -1,0 +1,100 @@
+"""`diagnose`: baseline replay, single-effect fits, forward selection, verdict."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SoftgripError
+from ..plant import PlantConfig
+from .candidates import library
+from .dataset import Dataset
+from .fitting import Fitted, fit, significant
+from .logdata import LogData, load
+from .where import breakdown
+
+FLOOR_RATIO = 1.5      # held-out RMS within this many noise floors = at the floor
+MAX_EFFECTS = 3
+SECOND_TRIES = 3       # how many runners-up forward selection tries as the next effect
+
+
+@dataclass
+class Diagnosis:
+    verdict: str                    # "no significant gap", "explained", "partly explained", "unexplained"
+    confidence: str                 # "high", "medium", "low"
+    effects: list                   # chosen effect names, in order of selection
+    baseline: Fitted
+    chosen: Fitted | None
+    ranking: list                   # single-effect Fitted, best first
+    skipped: dict                   # candidate -> why it was not tried
+    where_before: dict
+    where_after: dict | None
+    dataset: Dataset = field(repr=False)
+    seconds: float = 0.0
+    summary: str = ""
+
+    def to_dict(self) -> dict:
+        from .jsonout import to_dict
+        return to_dict(self)
+
+
+# Diagnoses fitting logs (paths or LogData) against the plant config, scoring on holdout logs or segments.
+def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 120.0) -> Diagnosis:
+    t0 = time.perf_counter()
+    cfg = config or PlantConfig()
+    fit_logs = [lg if isinstance(lg, LogData) else load(lg) for lg in logs]
+    hold_logs = [lg if isinstance(lg, LogData) else load(lg) for lg in (holdout or [])]
+    if not fit_logs:
+        raise SoftgripError("diagnose needs at least one log")
+    try:
+        ds = Dataset(fit_logs, hold_logs, cfg, fit_seconds=fit_seconds)
+    except ValueError as exc:
+        raise SoftgripError(str(exc)) from None
+    if not ds.active.any():
+        raise SoftgripError("no channel's valve was ever opened in these logs: nothing to diagnose")
+    if not any(e.fit.any() for e in ds.entries) or not any(e.hold.any() for e in ds.entries):
+        raise SoftgripError("the logs are too short to split into fitting and held-out data")
+    base = fit(ds, [])
+    where_before = breakdown(ds, [])
+    singles, skipped = [], {}
+    for cand in library(cfg):
+        missing = [s for s in cand.signals if ds.has[s]]
+        if not missing:
+            skipped[cand.name] = f"needs a logged {' or '.join(cand.signals)} signal"
+            continue
+        singles.append(fit(ds, [cand]))
+    singles.sort(key=lambda f: f.score)
+    gap = base.hold_rms
+    best = singles[0] if singles else None
+    sig = significant(base, best)[0] if best else False
+    chosen = None
+    if gap <= FLOOR_RATIO:
+        verdict, conf = "no significant gap", "high" if gap <= 1.0 else "medium"
+    elif not sig:
+        verdict, conf = "unexplained", "low"
+    else:
+        chosen = best
+        while chosen.hold_rms > FLOOR_RATIO and len(chosen.candidates) < MAX_EFFECTS:
+            tries = [f for f in singles if f.names[0] not in chosen.names][:SECOND_TRIES]
+            nxt = [fit(ds, chosen.candidates + t.candidates, chosen.values + t.values,
+                       free_from=len(chosen.candidates)) for t in tries]
+            nxt = [f for f in nxt if significant(chosen, f)[0]]
+            if not nxt:
+                break
+            chosen = min(nxt, key=lambda f: f.score)
+        shrink = 1.0 - chosen.hold_rms / gap
+        runner = singles[1].score if len(singles) > 1 else np.inf
+        clear = runner > singles[0].score * 1.05
+        if (chosen.hold_rms <= FLOOR_RATIO * 1.5 and shrink >= 0.5) or shrink >= 0.8:
+            verdict, conf = "explained", "high" if clear else "medium"
+        elif shrink >= 0.6:
+            verdict, conf = "explained", "medium"
+        else:
+            verdict, conf = "partly explained", "low"
+    where_after = breakdown(ds, chosen.model) if chosen else None
+    d = Diagnosis(verdict, conf, chosen.names if chosen else [], base, chosen, singles, skipped, where_before,
+                  where_after, ds, time.perf_counter() - t0)
+    from .summary import summary
+    d.summary = summary(d)
+    return d

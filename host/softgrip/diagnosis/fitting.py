@@ -1,0 +1,172 @@
+"""Fits the parameters of a set of candidate effects on the fitting rows (scipy least squares) and
+scores the fitted model on the held-out rows."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.stats import binomtest
+
+from .candidates import Candidate
+from .dataset import BLOCK, Dataset
+
+MIN_SHRINK = 0.10      # held-out RMS must fall by at least this fraction to count
+P_SIGNIFICANT = 0.05   # sign test over held-out blocks
+
+
+@dataclass
+class Fitted:
+    candidates: list
+    values: list                    # per candidate: {param: float or per-channel array}
+    fit_rms: float                  # normalised RMS on the fitting rows
+    hold_rms: float                 # normalised RMS on the held-out rows
+    n_free: int
+    evaluations: int
+    hold_blocks: np.ndarray = field(default=None, repr=False)   # per held-out block: sum of squares
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.candidates]
+
+    @property
+    def model(self) -> list:
+        return list(zip(self.candidates, self.values))
+
+    # Ranking score: held-out RMS with a small complexity penalty per free parameter.
+    @property
+    def score(self) -> float:
+        return self.hold_rms * (1.0 + 0.02 * self.n_free)
+
+
+# Slots of free parameters: (candidate index, Param, channel or None).
+def _slots(cands: list[Candidate], active: np.ndarray, free_from: int = 0):
+    out = []
+    for i, c in enumerate(cands):
+        if i < free_from:
+            continue
+        for p in c.params:
+            if p.scope == "global":
+                out.append((i, p, None))
+            else:
+                out += [(i, p, ch) for ch in np.flatnonzero(active)]
+    return out
+
+
+# Parameter dicts for x (inactive channels stay neutral).
+def _values(cands, slots, x, n_ch, start=None):
+    vals = []
+    for i, c in enumerate(cands):
+        d = {}
+        for p in c.params:
+            base = start[i].get(p.name) if start and i < len(start) and start[i] else None
+            if p.scope == "global":
+                d[p.name] = float(base) if base is not None else p.neutral
+            else:
+                d[p.name] = np.array(base, dtype=float) if base is not None else np.full(n_ch, p.neutral)
+        vals.append(d)
+    for (i, p, ch), xv in zip(slots, x):
+        if ch is None:
+            vals[i][p.name] = float(xv)
+        else:
+            vals[i][p.name] = vals[i][p.name].copy()
+            vals[i][p.name][ch] = xv
+    return vals
+
+
+# Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted.
+# free_from: candidates before this index keep their `start` values (forward selection adds one effect).
+def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev: int = 10,
+        free_from: int = 0) -> Fitted:
+    slots = _slots(cands, ds.active, free_from)
+    n_ch = ds.channels
+    lo = np.array([p.lo for _, p, _ in slots])
+    hi = np.array([p.hi for _, p, _ in slots])
+    x0 = []
+    for i, p, ch in slots:
+        v = start[i].get(p.name) if start and i < len(start) and start[i] else None
+        if v is None:
+            v = p.neutral
+            if v <= p.lo or v >= p.hi:      # an effect absent at a bound: start a little inside
+                v = p.lo + 0.05 * (p.hi - p.lo) if v <= p.lo else p.hi - 0.05 * (p.hi - p.lo)
+        else:
+            v = v if ch is None else np.asarray(v)[ch]
+        x0.append(float(v))
+    x0 = np.clip(np.array(x0), lo, hi)
+    evals = [0]
+    cache = {}
+
+    def fun(x):
+        key = x.tobytes()
+        if key not in cache:
+            evals[0] += 1
+            cache.clear() if len(cache) > 8 else None
+            cache[key] = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit")
+        return cache[key][0]
+
+    # Block-diagonal Jacobian: a per-channel parameter is perturbed on every active channel at once.
+    def jac(x):
+        r0 = fun(x)
+        chan = cache[x.tobytes()][1]
+        J = np.zeros((len(r0), len(x)))
+        groups = {}
+        for j, (i, p, ch) in enumerate(slots):
+            groups.setdefault((i, p.name), []).append(j)
+        n_act = max(1, int(ds.active.sum()))
+        for js in groups.values():
+            step = np.zeros(len(x))
+            for j in js:
+                h = 2e-3 * (hi[j] - lo[j])
+                step[j] = h if x[j] + h <= hi[j] else -h
+            r1 = fun(x + step)
+            d = r1 - r0
+            for j in js:
+                ch = slots[j][2]
+                if ch is None:
+                    J[:, j] = d / step[j]
+                else:
+                    mask = chan == ch
+                    J[mask, j] = d[mask] / step[j]
+                    shared = chan == -1
+                    J[shared, j] = d[shared] / step[j] / (len(js) if len(js) > 1 else 1)
+        return J
+
+    if len(slots):
+        sol = least_squares(fun, x0, jac=jac, bounds=(lo, hi), x_scale=(hi - lo) / 4.0, method="trf",
+                            max_nfev=max_nfev, xtol=1e-4, ftol=1e-4)
+        x = sol.x
+    else:
+        x = x0
+    vals = _values(cands, slots, x, n_ch, start)
+    model = list(zip(cands, vals))
+    rf = ds.residual(model, "fit")[0]
+    rh, _, rows, ent = ds.residual(model, "hold")
+    n_free = len(_slots(cands, ds.active))
+    return Fitted(list(cands), vals, _rms(rf), _rms(rh), n_free, evals[0], _blocks(ds, rh, rows, ent))
+
+
+def _rms(r: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(r * r))) if len(r) else float("nan")
+
+
+# Sum of squares of the held-out residual per time block of BLOCK seconds (per log).
+def _blocks(ds: Dataset, r, rows, ent) -> np.ndarray:
+    if not len(r):
+        return np.zeros(0)
+    key = np.zeros(len(r), dtype=np.int64)
+    for k in range(len(ds.entries)):
+        sel = ent == k
+        key[sel] = k * 100000 + (ds.entries[k].log.time[rows[sel]] // BLOCK).astype(int)
+    _, inv = np.unique(key, return_inverse=True)
+    return np.bincount(inv, weights=r * r)
+
+
+# Whether `after` shrinks the held-out residual of `before` significantly: (bool, shrink, p-value).
+def significant(before: Fitted, after: Fitted) -> tuple[bool, float, float]:
+    shrink = 1.0 - after.hold_rms / before.hold_rms if before.hold_rms > 0 else 0.0
+    b, a = before.hold_blocks, after.hold_blocks
+    if b is None or a is None or len(a) != len(b) or len(a) == 0:
+        return False, shrink, 1.0
+    better = int(np.sum(a < b))
+    p = binomtest(better, len(a), 0.5, alternative="greater").pvalue
+    return bool(shrink >= MIN_SHRINK and p < P_SIGNIFICANT), float(shrink), float(p)

@@ -1,0 +1,117 @@
+"""Logs as the diagnosis sees them: recorded inputs (valve duty, pump), measured signals, firmware settings."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SoftgripError
+from ..logs import Log, read_log
+
+FIRMWARE_DEFAULTS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "sensor_zero": 0.04,
+                     "sensor_slope": 1.2858e-6}
+
+
+@dataclass
+class LogData:
+    """One log: time (N,) from 0, duty (N, n) 0..1, pump (N,) 0/1, pressure (N, n) Pa, angle (N, n) rad or None,
+    supply (N,) Pa or None, settings (firmware values used to rebuild the valve sequence)."""
+    name: str
+    time: np.ndarray
+    duty: np.ndarray
+    pump: np.ndarray
+    pressure: np.ndarray
+    angle: np.ndarray | None
+    supply: np.ndarray | None
+    settings: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+    @property
+    def channels(self) -> int:
+        return self.pressure.shape[1]
+
+    @property
+    def rate(self) -> float:
+        return 1.0 / float(np.median(np.diff(self.time))) if len(self.time) > 1 else 1.0
+
+    @property
+    def duration(self) -> float:
+        return float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
+
+    # Per-channel true when the channel's valve was ever commanded (an idle channel says nothing).
+    def active(self) -> np.ndarray:
+        return np.nanmax(self.duty, axis=0) > 0.0
+
+    # The sub-log of rows with i0 <= index < i1 (time restarts at the first kept row only if rebase).
+    def slice(self, i0: int, i1: int) -> "LogData":
+        cut = lambda a: None if a is None else a[i0:i1]
+        return LogData(self.name, self.time[i0:i1], self.duty[i0:i1], self.pump[i0:i1], self.pressure[i0:i1],
+                       cut(self.angle), cut(self.supply), dict(self.settings), list(self.notes))
+
+
+# First value of a setting from the sidecar (per-channel settings are lists; channel 1 first).
+def _setting(meta: dict, name: str):
+    s = (meta.get("settings") or {}).get(name, FIRMWARE_DEFAULTS[name])
+    if isinstance(s, (list, tuple)):
+        s = s[0] if s else FIRMWARE_DEFAULTS[name]
+    try:
+        return float(s)
+    except (TypeError, ValueError):
+        raise SoftgripError(f"sidecar setting {name} is not a number: {s!r}") from None
+
+
+# Converts a softgrip.logs.Log into LogData; raises SoftgripError when it cannot be replayed.
+def from_log(log: Log) -> LogData:
+    name = Path(log.path).name
+    if len(log) < 20:
+        raise SoftgripError(f"{name}: only {len(log)} rows; the diagnosis needs at least 20")
+    t = np.asarray(log.time, dtype=float)
+    notes = []
+    if np.any(np.isnan(t)):
+        raise SoftgripError(f"{name}: time_s has missing values")
+    dt = np.diff(t)
+    if np.any(dt < 0):                                     # the board's microsecond clock wrapped (71.6 min)
+        wraps = np.cumsum(np.concatenate([[0], dt < -1000.0]))
+        t = t + wraps * 4294.967296
+        if np.any(np.diff(t) <= 0):
+            raise SoftgripError(f"{name}: time_s goes backwards")
+        notes.append("time wrapped and was unwrapped")
+    duty = np.asarray(log.duty, dtype=float)
+    if np.all(np.isnan(duty)):
+        raise SoftgripError(f"{name}: no ch{{i}}_duty columns; the diagnosis replays the valve commands "
+                            "(see docs/log-format.md)")
+    duty = _fill(duty)
+    pump = np.asarray(log.pump, dtype=float)
+    if np.all(np.isnan(pump)):
+        pump = np.ones(len(t))
+        notes.append("no pump column: pump assumed running")
+    pump = (_fill(pump[:, None])[:, 0] > 0.5).astype(float)
+    pressure = np.asarray(log.pressure, dtype=float)
+    angle = None if log.angle is None or np.all(np.isnan(log.angle)) else np.asarray(log.angle, dtype=float)
+    supply = None
+    flags = np.nan_to_num(np.asarray(log.flags, dtype=float)).astype(np.int64)
+    if np.any(flags & 4) or float((log.meta.get("settings") or {}).get("supply_fitted", 0) or 0) >= 0.5:
+        supply = np.asarray(log.supply, dtype=float)
+    if log.frames_lost:
+        notes.append(f"{log.frames_lost} telemetry frames lost (inputs held over the gaps)")
+    settings = {k: _setting(log.meta, k) for k in FIRMWARE_DEFAULTS}
+    return LogData(name, t - t[0], np.clip(duty, 0.0, 1.0), pump, pressure, angle, supply, settings, notes)
+
+
+# Fills NaNs by holding the previous value (zero before the first).
+def _fill(a: np.ndarray) -> np.ndarray:
+    a = a.copy()
+    for c in range(a.shape[1]):
+        col = a[:, c]
+        bad = np.isnan(col)
+        if bad.any():
+            idx = np.where(~bad, np.arange(len(col)), 0)
+            np.maximum.accumulate(idx, out=idx)
+            col[:] = np.where(np.isnan(col[idx]), 0.0, col[idx])
+    return a
+
+
+# Reads one log file.
+def load(path) -> LogData:
+    return from_log(read_log(path))

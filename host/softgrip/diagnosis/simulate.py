@@ -1,0 +1,85 @@
+"""Replays a log's inputs through softgrip.plant and returns what the log would have measured.
+
+Measurement model (firmware/src/core/sensors.cpp): the plant's lagged sensor pressure, the firmware's
+first-order filter (filter_tau at the 1 kHz tick), and the mean bias of its 10-bit conversion (the ADC
+floors, so a dithered reading sits half a count low). Output candidates then act on these signals."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+from scipy.signal import lfilter
+
+from ..plant import Override, Plant, PlantConfig
+from .logdata import LogData
+from .pwm import TICK, coil_sequence, duty_at_ticks, timing
+
+
+class Simulator:
+    """Replays one log (or its first `seconds`) for a plant config and parameter overrides."""
+
+    def __init__(self, log: LogData, config: PlantConfig, substep: float | None = None):
+        self.log = log
+        self.config = copy.deepcopy(config)
+        self.config.channels = log.channels
+        self.config.sensor.noise = 0.0
+        if substep:
+            self.config.max_substep = substep
+        self.n_ticks = int(np.floor(log.time[-1] / TICK)) + 2
+        self.duty_ticks = duty_at_ticks(log.time, log.duty, self.n_ticks)
+        self.pump_ticks = duty_at_ticks(log.time, log.pump[:, None], self.n_ticks)[:, 0]
+        self.period, self.min_pulse = timing(log.settings)
+        self.phase = np.zeros(log.channels, dtype=int)
+        self.sample_tick = np.clip(np.round(log.time / TICK).astype(int), 0, self.n_ticks - 1)
+        tau = log.settings.get("filter_tau", 0.002)
+        self.alpha = int(1024.0 * TICK / (tau + TICK) + 0.5) / 1024.0
+        self.lsb = 1.0 / (1024.0 * log.settings.get("sensor_slope", 1.2858e-6))
+        self.plant = Plant(self.config)
+        self._coils = None
+
+    # Coil sequence (n_ticks, n) for the current phases.
+    def coils(self) -> np.ndarray:
+        if self._coils is None:
+            self._coils = np.stack([coil_sequence(self.duty_ticks[:, c], self.period, self.min_pulse,
+                                                  int(self.phase[c])) for c in range(self.log.channels)], axis=1)
+        return self._coils
+
+    def set_phase(self, phase) -> None:
+        self.phase = np.asarray(phase, dtype=int) % self.period
+        self._coils = None
+
+    # Replays ticks [0, n_ticks) with global config edits {path: value} and per-channel overrides
+    # {path: [value per channel]}; returns tick-rate arrays: reading (Pa), angle (rad), supply (Pa).
+    def run(self, global_edits: dict | None = None, channel_edits: dict | None = None,
+            n_ticks: int | None = None) -> dict:
+        n_ticks = self.n_ticks if n_ticks is None else min(n_ticks, self.n_ticks)
+        cfg = self.plant.config
+        base = self.config
+        cfg_new = copy.deepcopy(base)
+        for path, v in (global_edits or {}).items():
+            _set(cfg_new, path, v)
+        effects = []
+        for path, vals in (channel_edits or {}).items():
+            for c, v in enumerate(vals):
+                effects.append(Override(path, float(v), channels=(c + 1,)))
+        self.plant.config = cfg_new
+        self.plant.effects = effects
+        self.plant.rebuild()
+        self.plant.reset()
+        t = np.arange(n_ticks) * TICK
+        out = self.plant.replay(t, self.coils()[:n_ticks], self.pump_ticks[:n_ticks])
+        sc = cfg_new.sensor
+        plag = (out["sensor_volts"] / out["vcc"][:, None] - sc.offset) / sc.gain
+        # reading at tick k is the sensor at the start of the tick = end of tick k-1
+        plag = np.vstack([np.zeros((1, plag.shape[1])), plag[:-1]])
+        a = self.alpha
+        reading = lfilter([a], [1.0, -(1.0 - a)], plag, axis=0) - 0.5 * self.lsb
+        ps = np.concatenate([[0.0], out["supply_pressure"][:-1]])
+        supply = lfilter([a], [1.0, -(1.0 - a)], ps) - 0.5 * self.lsb
+        return {"reading": reading, "angle": out["angle"], "supply": supply, "n_ticks": n_ticks}
+
+
+# Sets a dotted config path, scaling when the value is given as ("scale", factor).
+def _set(cfg, path: str, value) -> None:
+    from ..plant.effects import set_path
+    set_path(cfg, path, value)

@@ -1,0 +1,147 @@
+"""Where the residual lies: by signal, channel, regime, pressure band, frequency band and time window,
+with bias, lag, hysteresis loop area, whiteness and input correlation, and the subsystem they point to."""
+from __future__ import annotations
+
+import numpy as np
+
+from .dataset import SIGNALS, Dataset
+
+UNITS = {"pressure": ("kPa", 1e-3), "angle": ("deg", 180.0 / np.pi), "supply": ("kPa", 1e-3)}
+
+
+# Regime label per row of one channel: inflating, holding, venting, rest.
+def regimes(duty: np.ndarray, p: np.ndarray, rate: float) -> np.ndarray:
+    dp = np.gradient(p) * rate
+    lab = np.full(len(p), "holding", dtype=object)
+    lab[(duty > 0) & (dp > 20e3)] = "inflating"
+    lab[(duty < 1e-9) & (p > 2e3)] = "venting"
+    lab[(duty < 1e-9) & (p <= 2e3)] = "rest"
+    return lab
+
+
+# Breakdown of the residual of a model over all rows (fitting and held-out) of every log.
+def breakdown(ds: Dataset, model) -> dict:
+    acc: dict = {}
+    for k, e in enumerate(ds.entries):
+        cmp = ds.compare(k, model)
+        rows = cmp["rows"]
+        use = (e.fit | e.hold)[rows]
+        for s in SIGNALS:
+            if s not in cmp:
+                continue
+            meas, sim = cmp[s]
+            for c in range(meas.shape[1]):
+                if s != "supply" and not ds.active[c]:
+                    continue
+                key = s if s == "supply" else f"{s} ch{c + 1}"
+                a = acc.setdefault(key, {"signal": s, "r": [], "meas": [], "sim": [], "duty": [], "pump": [],
+                                         "t": [], "p": []})
+                ch = 0 if s == "supply" else c
+                a["r"].append((meas[:, c] - sim[:, c])[use])
+                a["meas"].append(meas[use, c])
+                a["sim"].append(sim[use, c])
+                a["duty"].append(e.log.duty[rows, ch][use])
+                a["pump"].append(e.log.pump[rows][use])
+                a["t"].append(e.log.time[rows][use])
+                p = cmp["pressure"][0][:, ch] if "pressure" in cmp else meas[:, c]
+                a["p"].append(p[use])
+    total = sum(float(np.sum(np.concatenate(a["r"]) ** 2 / ds.floor[a["signal"]] ** 2)) for a in acc.values())
+    rate = ds.entries[0].log.rate
+    out = {"signals": {}, "total_energy_floor_units": total}
+    for key, a in acc.items():
+        v = {n: np.concatenate(a[n]) for n in ("r", "meas", "sim", "duty", "pump", "t", "p")}
+        out["signals"][key] = _stats(v, a["signal"], ds.floor[a["signal"]], rate, total)
+    out["pointer"] = pointer(out)
+    return out
+
+
+def _stats(v, signal, floor, rate, total) -> dict:
+    unit, scale = UNITS[signal]
+    r = v["r"]
+    energy = float(np.sum(r * r) / floor ** 2)
+    res = {"signal": signal, "unit": unit, "rms": float(np.sqrt(np.mean(r * r))) * scale, "bias": float(np.mean(r)) * scale,
+           "floor": floor * scale, "share": energy / total if total > 0 else 0.0}
+    lab = regimes(v["duty"], v["p"], rate)
+    res["regimes"] = {}
+    for name in ("inflating", "holding", "venting", "rest"):
+        m = lab == name
+        if m.any():
+            res["regimes"][name] = {"share": float(np.sum(r[m] ** 2) / max(np.sum(r * r), 1e-30)),
+                                    "rms": float(np.sqrt(np.mean(r[m] ** 2))) * scale,
+                                    "bias": float(np.mean(r[m])) * scale, "fraction_of_time": float(m.mean())}
+    dsim = np.abs(np.gradient(v["sim"])) * rate
+    thr = np.percentile(dsim, 75) if len(dsim) else 0
+    tr = dsim > max(thr, 1e-12)
+    res["transient_share"] = float(np.sum(r[tr] ** 2) / max(np.sum(r * r), 1e-30))
+    edges = np.percentile(v["p"], [0, 25, 50, 75, 100])
+    res["pressure_bands"] = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (v["p"] >= lo) & (v["p"] <= hi)
+        res["pressure_bands"].append({"from_kPa": float(lo) / 1e3, "to_kPa": float(hi) / 1e3,
+                                      "share": float(np.sum(r[m] ** 2) / max(np.sum(r * r), 1e-30))})
+    spec = np.abs(np.fft.rfft(r - r.mean())) ** 2
+    f = np.fft.rfftfreq(len(r), 1.0 / rate)
+    res["frequency_bands"] = {}
+    for name, lo, hi in (("<0.1 Hz", 0, 0.1), ("0.1-1 Hz", 0.1, 1), ("1-5 Hz", 1, 5), (">5 Hz", 5, np.inf)):
+        m = (f >= lo) & (f < hi)
+        res["frequency_bands"][name] = float(spec[m].sum() / max(spec.sum(), 1e-30))
+    w = np.array_split(np.arange(len(r)), 8)
+    res["time_windows"] = [{"t0": float(v["t"][i[0]]), "rms": float(np.sqrt(np.mean(r[i] ** 2))) * scale}
+                           for i in w if len(i)]
+    res["lag_s"] = _lag(v["meas"], v["sim"], rate)
+    dp = np.gradient(v["p"])
+    res["loop_area"] = float(-np.sum(r * dp) / max(np.sum(np.abs(dp)), 1e-30)) * scale
+    res["whiteness"] = _whiteness(r, int(max(1, rate * 0.05)))
+    res["input_correlation"] = {}
+    for name, x in (("duty", v["duty"]), ("pump", v["pump"]), ("pressure", v["p"]), ("pressure rate", dp)):
+        res["input_correlation"][name] = float(np.corrcoef(r, x)[0, 1]) if np.std(x) > 0 and np.std(r) > 0 else 0.0
+    res["gap_ratio"] = res["rms"] / res["floor"] if res["floor"] > 0 else 0.0
+    return res
+
+
+# Lag (s) of the measured signal behind the simulated one at the cross-correlation peak of their rates.
+def _lag(meas, sim, rate, max_lag=0.3) -> float:
+    a, b = np.diff(meas), np.diff(sim)
+    if np.std(a) == 0 or np.std(b) == 0:
+        return 0.0
+    n = int(max_lag * rate)
+    lags = np.arange(-n, n + 1)
+    cc = [np.dot(a[max(0, l):len(a) + min(0, l)], b[max(0, -l):len(b) - max(0, l)]) for l in lags]
+    return float(lags[int(np.argmax(cc))] / rate)
+
+
+# Residual autocorrelation at one lag (1 = fully correlated, 0 = white at that lag).
+def _whiteness(r, lag) -> float:
+    r = r - r.mean()
+    if len(r) <= lag or np.dot(r, r) == 0:
+        return 0.0
+    return float(np.dot(r[:-lag], r[lag:]) / np.dot(r, r))
+
+
+# The subsystem the breakdown points to, with the reasons (heuristic reading of the statistics).
+def pointer(b: dict) -> list:
+    out = []
+    for key, s in b["signals"].items():
+        if s["gap_ratio"] < 1.5:
+            continue
+        why, sub = [], None
+        rg = s["regimes"]
+        ic = s["input_correlation"]
+        if abs(s["bias"]) > 0.6 * s["rms"]:
+            sub, why = "sensor", [f"mostly a bias ({s['bias']:.3g} {s['unit']})"]
+        elif abs(ic.get("pump", 0)) > 0.5:
+            sub, why = "pump / sensor supply", [f"follows the pump state (r = {ic['pump']:.2f})"]
+        elif abs(s["lag_s"]) >= 0.01:
+            sub, why = "sensor or tubing", [f"measured lags the model by {s['lag_s'] * 1e3:.0f} ms"]
+        elif s["signal"] == "angle" and abs(s["loop_area"]) > 0.3 * s["rms"]:
+            sub, why = "finger mechanics", ["residual loops against pressure (hysteresis)"]
+        elif s["transient_share"] > 0.6:
+            sub, why = "valve or tubing", [f"{s['transient_share']:.0%} of it in transients"]
+        elif rg.get("holding", {}).get("share", 0) > 0.5:
+            sub, why = "chamber (leak) or valve flow", ["mostly in steady holds"]
+        elif s["signal"] == "angle":
+            sub, why = "finger mechanics", ["angle differs at steady pressure"]
+        else:
+            sub, why = "pneumatics", ["spread over regimes"]
+        out.append({"signal": key, "subsystem": sub, "why": why})
+    return out

@@ -1,0 +1,69 @@
+"""Diagnosis end to end on seeded synthetic logs (the truth plant's hidden effect is withheld)."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import require_tool
+
+from softgrip.diagnosis import diagnose
+from softgrip.diagnosis.pwm import coil_sequence, on_ticks_for
+from softgrip.diagnosis.synth.cases import draw_case, write_case
+from softgrip.logs import read_log
+
+
+def test_on_ticks_respects_min_pulse():
+    on = on_ticks_for(np.array([0.0, 0.02, 0.06, 0.5, 0.95, 0.99, 1.0]), 50, 4)
+    assert list(on) == [0, 0, 4, 25, 46, 50, 50]
+
+
+def test_coil_sequence_duty_and_phase():
+    duty = np.full(1000, 0.4)
+    coil = coil_sequence(duty, 50, 4, phase=10)
+    assert abs(coil.mean() - 0.4) < 0.01
+    assert coil[40] and not coil[40 + 20]     # tick 40 is a period start for phase 10
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    require_tool("gcc", "gcc")
+    out = {}
+    for label, seed in (("none", 1), ("sensor_offset_gain", 3)):
+        out[label] = write_case(draw_case(label, seed), tmp_path_factory.mktemp(label))
+    return out
+
+
+def test_logs_are_softgrip_logs(cases):
+    fit, _ = cases["none"]
+    log = read_log(fit)
+    assert log.channels >= 1 and len(log) > 1000 and log.meta["format"] == "softgrip-log"
+
+
+def test_no_effect_is_no_significant_gap(cases):
+    fit, hold = cases["none"]
+    d = diagnose([fit], holdout=[hold])
+    assert d.verdict == "no significant gap", d.summary
+
+
+def test_sensor_offset_is_named_and_shrinks(cases):
+    fit, hold = cases["sensor_offset_gain"]
+    d = diagnose([fit], holdout=[hold])
+    assert d.effects and d.effects[0] == "sensor_offset_gain", d.summary
+    assert d.chosen.hold_rms < 0.3 * d.baseline.hold_rms
+    js = d.to_dict()
+    assert js["schema"] == "softgrip-diagnosis/1" and js["chosen"]["effects"][0]["name"] == "sensor_offset_gain"
+    json.dumps(js)
+
+
+def test_cli_report_and_errors(cases, tmp_path):
+    fit, hold = cases["sensor_offset_gain"]
+    exe = [sys.executable, "-m", "softgrip"]
+    r = subprocess.run(exe + ["diagnose", str(fit), "--holdout", str(hold), "--report", str(tmp_path / "rep"),
+                              "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["verdict"] in ("explained", "partly explained")
+    assert (tmp_path / "rep" / "report.md").exists() and (tmp_path / "rep" / "measured_vs_simulated.png").exists()
+    r = subprocess.run(exe + ["diagnose", str(tmp_path / "missing.csv")], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.startswith("softgrip: error:") and "Traceback" not in r.stderr

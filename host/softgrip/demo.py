@@ -47,13 +47,16 @@ class AngleTap:
         return np.rad2deg(np.asarray(self.angles)[k])
 
 
-def _experiment(name: str):
+def _experiment(name: str, time_scale: float = 1.0):
     from .experiment import load_experiment
-    return load_experiment(Path(str(resources.files("softgrip.experiments") / f"{name}.toml")))
+    exp = load_experiment(Path(str(resources.files("softgrip.experiments") / f"{name}.toml")))
+    for st in exp.steps:                 # --quick: same steps, shorter holds (for the front-door test)
+        st.duration *= time_scale
+    return exp
 
 
 # Runs the demo; returns the paths it wrote.
-def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime") -> dict[str, Path]:
+def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime", time_scale: float = 1.0) -> dict[str, Path]:
     from .client import Device
     from .emulator import Emulator
     from .experiment import run_experiment
@@ -75,7 +78,7 @@ def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime")
 
             meta = {"rig": RIG, "plant_config": cfg.to_dict()}
             for name in ("bending_test", "grasp_test"):
-                exp = _experiment(name)
+                exp = _experiment(name, time_scale)
                 print(f"running {exp.name}: {exp.description}", file=sys.stderr)
                 paths[name] = run_experiment(dev, exp, out_dir / f"{name}.csv", meta=meta, angle_source=angle_source)
         stats = emu.stats()
@@ -215,12 +218,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="softgrip-demo", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="build/demo", help="folder for logs and plots (default build/demo)")
     ap.add_argument("--backend", choices=["avr", "native"], default=None, help="default: avr where simavr is installed")
+    ap.add_argument("--quick", action="store_true", help="the same experiments with holds a quarter as long")
     ap.add_argument("--speed", default="realtime",
                     help="realtime (default; experiments are timed by the host clock) or a factor such as 2")
     args = ap.parse_args(argv)
     t0 = time.monotonic()
     try:
-        paths = run_demo(Path(args.out), args.backend, args.speed)
+        paths = run_demo(Path(args.out), args.backend, args.speed, 0.25 if args.quick else 1.0)
     except SoftgripError as exc:
         print(f"softgrip demo: error: {exc}", file=sys.stderr)
         return 2

@@ -43,7 +43,7 @@ def test_demo_command_from_a_fresh_clone(clone):
                  "grasp_capacity.png", "summary.txt"):
         assert (out / name).exists(), name
     assert "HOLDS" in proc.stdout and "lost on the link: 0" in proc.stdout
-    assert str(out / "bending_angle.png").endswith(proc.stdout.split("angle")[-1].split()[0].split("/")[-1])
+    assert "bending_angle.png" in proc.stdout                       # the demo prints where the plots are
 
 
 def test_test_command_from_a_fresh_clone(clone):

@@ -1,0 +1,150 @@
+"""The lockstep loop: advance the MCU a step, replay its output edges through the plant, feed the sensors back."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+from .lockstep import F_CPU, Harness, Step
+from .pty_port import PtyPort
+
+EXTRF = 0x02        # MCUSR bit of an external (RESET pin) reset: what the Mega's DTR auto-reset produces
+SUPPLY_ADC = 4      # A4: optional supply-pressure sensor
+ADC_REFERENCE = 5.0  # V, the Mega's AVCC: its own regulated 5 V, not the sensors' supply rail
+
+
+@dataclass
+class DriverCounters:
+    steps: int = 0
+    host_bytes_in: int = 0
+    host_bytes_dropped: int = 0   # host bytes discarded while the host link is "lost" (fault injection)
+    mcu_bytes_out: int = 0
+    port_opens: int = 0
+    stopped: int = 0              # simavr cpu state when the MCU stopped (6 done, 7 crashed), else 0
+
+
+class LockstepDriver:
+    """Owns one harness, one plant and the pty; `step()` moves emulated time forward by `step_us`."""
+
+    def __init__(self, harness: Harness, plant, channels: int, port: PtyPort | None,
+                 step_us: float = 500.0, speed: float | None = 1.0, exhaust_pairs: bool = False):
+        self.harness = harness
+        self.plant = plant
+        self.channels = channels
+        self.port = port
+        self.step_cycles = max(16, int(round(step_us * F_CPU / 1e6)))
+        self.speed = speed                       # x real time; None = as fast as possible
+        self.exhaust_pairs = exhaust_pairs       # 2/2 pairs: PORTC drives each channel's exhaust valve
+        self.valves = [False] * channels
+        self.exhaust = [False] * channels
+        self.pump = 0.0
+        self.led = False
+        self.link_lost = False
+        self.last_host_cycle = 0                 # cycle at which host bytes were last handed to the MCU
+        self.counters = DriverCounters()
+        self.output = None
+        self.history: list | None = None         # when a list, (cycle, kind, value) edges are appended
+        self.trace: list | None = None           # when a list, (time s, true pressures Pa) per step are appended
+        self._wall0 = time.monotonic()
+        self._cycle0 = harness.cycle
+        self.plant_step(1e-6)                    # sensors at rest before the first instruction
+        harness.set_vref(ADC_REFERENCE)
+        self.feed_sensors()
+
+    @property
+    def emulated_time(self) -> float:
+        return self.harness.cycle / F_CPU
+
+    # Advances the plant by dt seconds with the current outputs held.
+    # The firmware's exhaust coil seals the finger when energised (a normally-open valve, venting when unpowered);
+    # the plant's exhaust flag means "exhaust path open", so a released coil is an open exhaust.
+    def plant_step(self, dt: float) -> None:
+        exhaust = [not e for e in self.exhaust] if self.exhaust_pairs else None
+        self.output = self.plant.step(dt, self.valves, self.pump, exhaust)
+
+    # Writes the plant's sensor voltages into the ADC inputs. The reference stays the board's AVCC: when the
+    # sensors' supply sags (plant.vcc) their ratiometric output shrinks against it, the gain error to detect.
+    def feed_sensors(self) -> None:
+        out = self.output
+        volts = {i: float(v) for i, v in enumerate(out.sensor_volts[:self.channels])}
+        supply = getattr(out, "supply_volts", float("nan"))
+        if supply is not None and not math.isnan(supply) and self.channels <= SUPPLY_ADC:
+            volts[SUPPLY_ADC] = float(supply)
+        self.harness.set_analogs(volts)
+
+    # Applies one output edge from the harness to the held plant inputs.
+    def apply_edge(self, kind: str, value: int) -> None:
+        if kind == "A":
+            self.valves = [bool(value >> i & 1) for i in range(self.channels)]
+        elif kind == "C":
+            self.exhaust = [bool(value >> i & 1) for i in range(self.channels)]
+        elif kind == "M":
+            self.pump = value / 65535.0
+        elif kind == "B":
+            self.led = bool(value & 0x80)
+
+    # Moves host bytes to the MCU and handles the port-open auto-reset.
+    def service_port(self) -> None:
+        port = self.port
+        if port is None:
+            return
+        if port.poll_opened():
+            self.counters.port_opens += 1
+            self.reset(EXTRF)
+        data = port.read()
+        if data:
+            if self.link_lost:
+                self.counters.host_bytes_dropped += len(data)
+            else:
+                self.counters.host_bytes_in += len(data)
+                self.last_host_cycle = self.harness.cycle
+                self.harness.uart_in(data)
+
+    # Resets the MCU (auto-reset on port open, or on request) and replays the resulting edges.
+    def reset(self, mcusr: int = EXTRF) -> None:
+        start = self.harness.cycle
+        self.consume(self.harness.reset(mcusr), start)
+
+    # Replays a harness step through the plant, split at every edge.
+    def consume(self, step: Step, start: int) -> None:
+        t = start
+        for cyc, kind, value in step.edges:
+            if cyc > t:
+                self.plant_step((cyc - t) / F_CPU)
+                t = cyc
+            self.apply_edge(kind, value)
+        if self.history is not None:
+            self.history.extend(step.edges)
+        if step.cycle > t:
+            self.plant_step((step.cycle - t) / F_CPU)
+        if step.stopped:
+            self.counters.stopped = step.stopped
+        if step.uart:
+            self.counters.mcu_bytes_out += len(step.uart)
+            if self.port is not None:
+                self.port.write(bytes(step.uart))
+
+    # One lockstep step: host bytes in, MCU advance, plant replay, sensors out, pacing.
+    def step(self) -> None:
+        self.service_port()
+        start = self.harness.cycle
+        self.consume(self.harness.advance(self.step_cycles), start)
+        self.feed_sensors()
+        if self.trace is not None:
+            self.trace.append((self.harness.cycle / F_CPU, self.output.pressure.copy()))
+        self.counters.steps += 1
+        if self.speed:
+            ahead = (self.harness.cycle - self._cycle0) / F_CPU / self.speed - (time.monotonic() - self._wall0)
+            if ahead > 0.002:
+                time.sleep(ahead)
+
+    # Runs steps until `seconds` of emulated time have passed.
+    def run_for(self, seconds: float) -> None:
+        end = self.harness.cycle + int(seconds * F_CPU)
+        while self.harness.cycle < end:
+            self.step()
+
+    # Restarts the wall-clock pacing reference (after a pause, or when the speed changes).
+    def repace(self) -> None:
+        self._wall0 = time.monotonic()
+        self._cycle0 = self.harness.cycle

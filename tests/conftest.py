@@ -1,8 +1,6 @@
 """Shared pytest options: --port for opt-in hardware tests, and tool requirements that are an error in CI."""
 from __future__ import annotations
 
-import os
-import shutil
 import sys
 from pathlib import Path
 
@@ -28,14 +26,3 @@ def pytest_collection_modifyitems(config, items):
 @pytest.fixture(scope="session")
 def hardware_port(request):
     return request.config.getoption("--port")
-
-
-# Returns the path of a tool; in CI a missing tool fails the test, elsewhere it skips with what to install.
-def require_tool(name: str, package: str) -> str:
-    path = shutil.which(name)
-    if path:
-        return path
-    message = f"{name} not found: install the Debian package {package} (or run ./scripts/test)"
-    if os.environ.get("CI"):
-        pytest.fail(message)
-    pytest.skip(message)

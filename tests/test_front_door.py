@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import require_tool
+from tooling import require_tool
 
 ROOT = Path(__file__).resolve().parent.parent
 

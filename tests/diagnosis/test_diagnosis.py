@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import require_tool
+from tooling import require_tool
 
 from softgrip.diagnosis import diagnose
 from softgrip.diagnosis.pwm import coil_sequence, on_ticks_for

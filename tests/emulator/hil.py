@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import require_tool
+from tooling import require_tool
 
 from softgrip import protocol as P
 from softgrip.client import Device

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from tooling import ROOT
 from hil import require_backend
 
 

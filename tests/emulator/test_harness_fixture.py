@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import require_tool
+from tooling import require_tool
 from fixture_build import build_fixture, build_harness
 from hil import require_simavr
 

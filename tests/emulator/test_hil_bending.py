@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from conftest import ROOT
+from tooling import ROOT
 from hil import require_backend
 
 from softgrip.emulator import Emulator

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, require_tool
+from tooling import ROOT, require_tool
 from hil import require_backend, require_bootloader
 
 from softgrip import protocol as P

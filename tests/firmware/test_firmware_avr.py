@@ -4,7 +4,7 @@ from __future__ import annotations
 import re
 import subprocess
 
-from conftest import require_tool
+from tooling import require_tool
 from softgrip.bench.firmware import ELF, ROOT, avr_sizes, build_firmware
 
 

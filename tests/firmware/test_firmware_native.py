@@ -9,7 +9,7 @@ import subprocess
 
 import pytest
 
-from conftest import require_tool
+from tooling import require_tool
 from softgrip.bench.firmware import compile_native, fuzz
 
 GROUPS = {

@@ -18,6 +18,7 @@ from .errors import SoftgripError
 
 FORMAT = "softgrip-log"
 FORMAT_VERSION = 1
+CLOCK_WRAP_S = 2 ** 32 * 1e-6     # the firmware's u32 microsecond clock wraps after 71.6 min
 PER_CHANNEL = ("pressure_Pa", "setpoint_Pa", "duty", "mode", "faults")
 GLOBAL_TAIL = ("faults", "flags", "pump", "supply_Pa")
 
@@ -57,6 +58,8 @@ class LogWriter:
         self.rows = 0
         self.gaps = 0
         self._last_counter: int | None = None
+        self._last_time: float | None = None
+        self._time_offset = 0.0
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._f = open(self.path, "w", newline="", buffering=1 << 16)
@@ -76,6 +79,10 @@ class LogWriter:
             self._last_counter = t.counter
             self.gaps += gap
             row = t.row()
+            if self._last_time is not None and row[0] < self._last_time - CLOCK_WRAP_S / 2:
+                self._time_offset += CLOCK_WRAP_S         # unwrap: time_s keeps increasing in long logs
+            self._last_time = row[0]
+            row[0] += self._time_offset
             if self.angles:
                 row += list(angles_deg[k]) if angles_deg is not None else [float("nan")] * self.channels
             row.append(gap)

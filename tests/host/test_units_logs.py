@@ -73,3 +73,18 @@ def test_columns_are_unit_bearing():
     cols = columns(4)
     assert cols[:3] == ["time_s", "counter", "ch1_pressure_Pa"] and cols[-1] == "gap"
     assert len(cols) == 2 + 4 * 5 + 4 + 1
+
+
+def test_writer_unwraps_the_firmware_clock(tmp_path):
+    dec = TelemetryDecoder()
+    frames = []
+    for c, t in enumerate([4294.0, 4294.9, 0.1, 1.0]):
+        p = encode_payload("TELEMETRY", counter=c, time=t, flags=0, faults=0, supply=0, rx_errors=0,
+                           pressure=[0.0], setpoint=[0.0], duty=[0.0], mode_fault=[0])
+        frames.append(dec.decode(p))
+    path = tmp_path / "wrap.csv"
+    with LogWriter(path, 1) as w:
+        w.write(frames)
+    log = read_log(path)
+    assert np.all(np.diff(log.time) > 0)
+    assert log.time[2] == pytest.approx(4294.967296 + 0.1)

@@ -205,3 +205,25 @@ def test_stream_live_plot_runs_headless(board):
     proc = subprocess.run(EXE + ["--port", board.port, "stream", "--plot", "--seconds", "1"], capture_output=True,
                           text=True, timeout=30, env=env)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_config_dump_and_load_roundtrip(board, tmp_path):
+    path = tmp_path / "s.toml"
+    assert sg("--port", board.port, "config", "dump", str(path)).returncode == 0
+    text = path.read_text().replace("pwm_hz = 20.0", "pwm_hz = 50.0")
+    path.write_text(text + "kp = [1e-4, 1e-4, 2e-4, 2e-4]\n".replace("kp", "ki"))
+    proc = sg("--port", board.port, "config", "load", str(path))
+    assert proc.returncode != 0                                 # ki given twice: TOML refuses it
+    path.write_text(text)
+    assert sg("--port", board.port, "config", "load", str(path), "--save").returncode == 0
+    from softgrip import protocol as P
+    assert board.settings[(P.SETTINGS["pwm_hz"].id, 0xFF)] == 50.0
+    assert "SAVE_SETTINGS" in board.names()
+
+
+@pytest.mark.parametrize("body,msg", [("nope = 1\n", "unknown setting"), ("pwm_hz = [1, 2]\n", "is global"),
+                                      ("pwm_hz = 9999\n", "outside")])
+def test_config_load_rejects_bad_files(board, tmp_path, body, msg):
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    one_line_error(sg("--port", board.port, "config", "load", str(path)), msg)

@@ -22,6 +22,13 @@ def register(sub) -> None:
     s.add_argument("channel", nargs="?", type=channel_arg, help="for per-channel settings: 1..n or all")
     s.add_argument("--save", action="store_true", help="also write the settings to EEPROM")
     s.set_defaults(func=cmd_set)
+    lo = cs.add_parser("load", help="apply a settings TOML file (e.g. a rig preset); add --save to keep it")
+    lo.add_argument("file")
+    lo.add_argument("--save", action="store_true")
+    lo.set_defaults(func=cmd_load)
+    du = cs.add_parser("dump", help="write every setting of the board into a TOML file")
+    du.add_argument("file")
+    du.set_defaults(func=cmd_dump)
     cs.add_parser("save", help="write the settings to EEPROM").set_defaults(func=cmd_save)
     cs.add_parser("reset", help="load the defaults (add --save to keep them)").set_defaults(func=cmd_reset)
     cs.choices["reset"].add_argument("--save", action="store_true")
@@ -78,6 +85,27 @@ def cmd_set(args) -> int:
         if args.save:
             dev.save_settings()
     print(f"{spec.name} = {value:g} {spec.unit}" + (" (saved)" if args.save else " (not saved; `softgrip config save`)"))
+    return 0
+
+
+# Applies a settings file.
+def cmd_load(args) -> int:
+    from ..settings_file import apply_settings, read_settings
+    values = read_settings(args.file)
+    with open_device(args) as dev:
+        apply_settings(dev, values)
+        if args.save:
+            dev.save_settings()
+    print(f"applied {len(values)} settings from {args.file}" + (" (saved)" if args.save else " (not saved)"))
+    return 0
+
+
+# Writes every setting into a file.
+def cmd_dump(args) -> int:
+    from ..settings_file import write_settings
+    with open_device(args) as dev:
+        write_settings(args.file, dev.settings())
+    print(f"wrote {args.file}")
     return 0
 
 

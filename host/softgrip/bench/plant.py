@@ -18,15 +18,19 @@ def _inputs(n_ch, seconds, dt=1e-3):
     return t, valves, np.ones(n)
 
 
-# Real-time factor of replaying `seconds` of 1 kHz inputs on n_ch channels with the given kernel.
-def _replay_factor(n_ch, seconds, kernel):
+# Real-time factor of replaying `seconds` of 1 kHz inputs on n_ch channels with the given kernel
+# (best of `repeats` runs: the machine is shared, and the fastest run is the least disturbed one).
+def _replay_factor(n_ch, seconds, kernel, repeats=3):
     cfg = PlantConfig()
     cfg.channels = n_ch
-    plant = Plant(cfg, kernel=kernel)
     t, v, p = _inputs(n_ch, seconds)
-    start = time.perf_counter()
-    plant.replay(t, v, p)
-    return seconds / (time.perf_counter() - start)
+    best = float("inf")
+    for _ in range(repeats):
+        plant = Plant(cfg, kernel=kernel)
+        start = time.perf_counter()
+        plant.replay(t, v, p)
+        best = min(best, time.perf_counter() - start)
+    return seconds / best
 
 
 def run() -> list[Figure]:

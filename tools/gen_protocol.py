@@ -184,6 +184,9 @@ def gen_c(schema: dict) -> str:
     sets = settings(schema)
     w(f"constexpr uint8_t SETTINGS_VERSION = {schema['settings']['version']};")
     w(f"constexpr uint8_t SETTING_COUNT = {len(sets)};")
+    per_channel = sum(1 for _, v in sets if v['per_channel'])
+    w(f"constexpr uint8_t SETTING_PER_CHANNEL_COUNT = {per_channel};")
+    w(f"constexpr uint8_t SETTING_GLOBAL_COUNT = {len(sets) - per_channel};")
     w("namespace Setting {")
     for k, v in sets:
         w(f"constexpr uint8_t {k.upper()} = {v['id']};")

@@ -7,7 +7,7 @@ int main() {
   app::init(board::reset_cause());
   board::start();
   for (;;) {
-    if (board::take_tick()) app::tick();
+    while (board::take_tick()) app::tick();  // late ticks (after a slow poll) run back to back
     app::poll();
   }
 }

@@ -31,6 +31,7 @@ struct Gen {
     static const uint8_t lens[] = {0, 0, 1, 2, 5, 3, 9, 1, 10, 3, 0, 2, 2, 6, 0, 0, 3, 23, 4, 1};
     uint32_t k = below(sizeof(ids));
     uint8_t len = below(4) == 0 ? (uint8_t)below(link::RX_MAX_PAYLOAD + 1) : lens[k];
+    if (len > link::RX_MAX_PAYLOAD) len = link::RX_MAX_PAYLOAD;  // longer ones are the overlong kind, not intact
     Bytes p(len);
     for (auto& b : p) b = below(3) == 0 ? 0 : byte();
     return host::frame(byte(), ids[k], p);

@@ -8,6 +8,7 @@
 #include "generated/protocol.h"
 #include "host_link.h"
 #include "pid.h"
+#include "recip.h"
 #include "pump.h"
 #include "test_platform.h"
 #include "trajectory.h"
@@ -149,18 +150,18 @@ TEST(mode_pid_exhaust_valve) {
 }
 
 TEST(pid_anti_windup) {
-  pid::Gains g{2e-5f, 2e-4f, 0.0f, 0.0f, 0.0f, 1.0f};
-  pid::State s;
-  pid::reset(s);
-  // 10 s saturated high: a plain integrator would reach ki * e * t = 2e-4 * 1e5 * 10 = 200.
-  for (int i = 0; i < 2500; ++i) pid::step(s, g, 300000.0f, 200000.0f, 200000.0f, 0.004f);
-  CHECK(s.integral <= 1.0f);
+  // Fixed-point controller as the tick runs it: 1 ms steps, error and setpoint in Q6 counts (here 3 Pa a count).
+  pid::Gains g = pid::make(2e-5f, 2e-4f, 0.0f, 0.0f, 3.0f, 0.001f);
+  int32_t integral = 0;
+  // 10 s saturated high (90 kPa error): a plain integrator would reach ki * e * t = 2e-4 * 9e4 * 10 = 180.
+  for (int i = 0; i < 10000; ++i) pid::step(integral, g, 30000, 0, 0, i > 0, false);
+  CHECK(integral <= pid::FULL_Q);
   // Error reverses: the output must leave saturation on the first step.
-  float u = pid::step(s, g, 100000.0f, 200000.0f, 200000.0f, 0.004f);
-  CHECK_MSG(u < 1.0f, "u=%f", u);
-  // Saturated low: integral may not go below out_min.
-  for (int i = 0; i < 2500; ++i) pid::step(s, g, 0.0f, 200000.0f, 200000.0f, 0.004f);
-  CHECK(s.integral >= 0.0f);
+  int16_t u = pid::step(integral, g, -30000, 0, 0, true, false);
+  CHECK_MSG(u < 10000, "u=%d", u);
+  // Saturated low: the integral may not go below the output minimum.
+  for (int i = 0; i < 10000; ++i) pid::step(integral, g, -30000, 0, 0, true, false);
+  CHECK(integral >= 0);
   // Plant level: an unreachable setpoint for 5 s, then a reachable one: small overshoot.
   slow_plant();
   sim::plant.supply_pa = 250000;
@@ -176,15 +177,64 @@ TEST(pid_anti_windup) {
 }
 
 TEST(pid_feed_forward_and_derivative) {
-  pid::Gains g{0.0f, 0.0f, 0.0f, 2e-6f, -1.0f, 1.0f};
-  pid::State s;
-  pid::reset(s);
-  CHECK(fabs(pid::step(s, g, 100000.0f, 100000.0f, 100000.0f, 0.004f) - 0.2f) < 1e-5f);
-  pid::Gains d{0.0f, 0.0f, 1e-7f, 0.0f, -1.0f, 1.0f};
-  pid::reset(s);
-  pid::step(s, d, 0.0f, 0.0f, 0.0f, 0.004f);
-  // Rising 1000 Pa in 4 ms = 250 kPa/s -> -kd * 2.5e5 = -0.025.
-  CHECK(fabs(pid::step(s, d, 0.0f, 1000.0f, 0.0f, 0.004f) + 0.025f) < 1e-5f);
+  pid::Gains g = pid::make(0.0f, 0.0f, 0.0f, 2e-6f, 3.0f, 0.001f);
+  int32_t integral = 0;
+  CHECK(abs(pid::step(integral, g, 0, 0, 100000 / 3, true, true) - 2000) <= 1);  // 2e-6 * 100 kPa = 0.2
+  // Derivative on measurement, 1 Pa per count: rising 1000 Pa in 1 ms = 1 MPa/s -> -kd * 1e6 = -0.1.
+  pid::Gains d = pid::make(0.0f, 0.0f, 1e-7f, 0.0f, 1.0f, 0.001f);
+  integral = 0;
+  CHECK(pid::step(integral, d, 0, 1000, 0, false, true) == 0);  // first step: no derivative kick
+  CHECK(abs(pid::step(integral, d, 0, 1000, 0, true, true) + 1000) <= 1);
+  // Gains keep their value through the mantissa/scale encoding (relative error below 2^-8 above 1 unit).
+  pid::Gains k = pid::make(2e-5f, 2e-4f, 1e-6f, 3e-7f, 11.92f, 0.001f);
+  const float unit = 11.92f * 10000.0f * 16384.0f;
+  const float want[4] = {2e-5f * unit, 2e-4f * 0.001f * unit, 1e-6f / 0.001f * unit, 3e-7f * unit};
+  for (uint8_t i = 0; i < 4; ++i) CHECK_MSG(fabs(pid::value(k, i) / want[i] - 1.0f) < 0.004f, "gain %u", i);
+}
+
+TEST(pid_fixed_point_saturates) {
+  // mul_sat against 64-bit products: exact (floor for the 2^-8 scale) below TERM_MAX, saturated above.
+  uint32_t x = 12345;
+  bool ok = true, ok_u = true;
+  for (int i = 0; i < 200000; ++i) {
+    x = x * 1103515245u + 12345u;
+    int16_t e = (int16_t)(x >> 16);
+    x = x * 1103515245u + 12345u;
+    uint16_t m = (uint16_t)(x >> 16);
+    uint8_t s = (uint8_t)(x & 3);
+    int64_t p = (int64_t)e * m, want = s == 0 ? (p >= 0 ? p / 256 : -((-p + 255) / 256)) : p * ((int64_t)1 << (8 * (s - 1)));
+    if (want > pid::TERM_MAX) want = pid::TERM_MAX;
+    if (want < -pid::TERM_MAX) want = -pid::TERM_MAX;
+    ok = ok && pid::mul_sat(e, m, s) == want;
+    uint16_t a = (uint16_t)e;
+    int64_t pu = (int64_t)a * m, want_u = s == 0 ? pu / 256 : pu * ((int64_t)1 << (8 * (s - 1)));
+    if (want_u > pid::TERM_MAX) want_u = pid::TERM_MAX;
+    ok_u = ok_u && pid::mul_sat_u(a, m, s) == want_u;
+  }
+  CHECK(ok);
+  CHECK(ok_u);
+  CHECK(pid::mul_sat(-32768, 65535, 3) == -pid::TERM_MAX && pid::mul_sat(32767, 1, 1) == 32767);
+  // The largest settings convert without overflow and drive the output to its limits.
+  pid::Gains big = pid::make(1.0f, 10.0f, 1.0f, 1.0f, 763.0f, 0.001f);
+  int32_t integral = 0;
+  CHECK(pid::step(integral, big, 32767, 32767, 65535, true, true) == 10000);
+  CHECK(pid::step(integral, big, -32768, 32767, 0, true, true) == -10000);  // error and rising pressure both push down
+}
+
+TEST(recip_matches_division) {
+  // The trajectory's division-free slope: never above mag * 2^16 / d, relative error below 2^-12, for every d.
+  bool below = true, close = true;
+  const uint16_t mags[] = {1, 7, 255, 1000, 32768, 65535};
+  for (uint32_t d = 1; d <= 65535; ++d) {
+    for (uint16_t mag : mags) {
+      uint64_t want = ((uint64_t)mag << 16) / d;
+      uint32_t r = recip::scaled(mag, (uint16_t)d);
+      below = below && r <= want;
+      close = close && want - r <= (want >> 12) + 1;
+    }
+  }
+  CHECK(below);
+  CHECK(close);
 }
 
 TEST(pid_rate_limit) {
@@ -208,18 +258,19 @@ TEST(trajectory_timing_and_loops) {
     CHECK(host::command(MSG_TRAJECTORY_POINT, payload(TrajectoryPointMsg{0, i, t[i], p[i]})) == Status::OK);
   CHECK(trajectory::count(0) == 4);
   CHECK(host::command(MSG_TRAJECTORY_START, payload(TrajectoryStartMsg{0x01, 2})) == Status::OK);
-  // The command is acted on inside a poll; setpoints are then sampled every control period (4 ms).
+  // The command is acted on inside a poll; the tick then evaluates the profile every 1 ms.
   double worst = 0;
   for (uint32_t k = 1; k <= 4200; ++k) {
     sim::step();
     uint32_t tl = k % 2000;  // time into the loop (the START was handled one tick before k = 1)
     double want = tl <= 1000 ? 200.0 * tl : tl <= 1500 ? 200000.0 : 200000.0 - 300.0 * (tl - 1500);
     if (k > 4000) want = 50000.0;  // two loops done: hold the last point
-    if (k > 4 && k < 3990 && (k % 2000) > 8 && (k % 2000) < 1992) worst = std::max(worst, fabs(channel::setpoint(0) - want));
+    if (k < 3999) worst = std::max(worst, fabs(channel::setpoint(0) - want));
   }
-  // One control period (4 ms) of the steepest slope (300 Pa/ms) bounds the error.
-  CHECK_MSG(worst <= 1300, "worst=%.0f", worst);
-  CHECK(trajectory::finished(0));
+  // Evaluated every tick on the exact millisecond: only the 32 Pa storage step and fixed-point rounding remain
+  // (the first segment starts from the measured pressure, ~0 here).
+  CHECK_MSG(worst <= 64, "worst=%.0f", worst);
+  CHECK(channel::mode(0) == Mode::TRAJECTORY && !channel::playing(0));
   CHECK(fabs(channel::setpoint(0) - 50000.0f) <= 16.0f);  // points are stored in 32 Pa steps
   note("trajectory_worst_setpoint_error_Pa", worst);
 }

@@ -17,7 +17,7 @@ static constexpr uint8_t N_LOW = SG_CHANNELS <= 4 ? 5 : SG_CHANNELS;
 static volatile uint16_t samples[N_LOW + SG_CHANNELS];
 
 // Slot of ADC input in samples, or 0xFF when it is not sampled.
-static inline uint8_t slot_of(uint8_t input) {
+__attribute__((always_inline)) static inline uint8_t slot_of(uint8_t input) {
   if (input < N_LOW) return input;
   if (input >= 8 && input < 8 + SG_CHANNELS) return (uint8_t)(N_LOW + input - 8);
   return 0xFF;
@@ -27,13 +27,13 @@ static uint8_t position;     // 0..SG_CHANNELS-1: pressure inputs; SG_CHANNELS: 
 static uint8_t extra;        // which extra input the extra slot converts next
 
 // ADC input of extra slot k.
-static uint8_t extra_input(uint8_t k) {
+__attribute__((always_inline)) static inline uint8_t extra_input(uint8_t k) {
   if (SG_CHANNELS <= 4) return k == 0 ? SG_ADC_SUPPLY : (uint8_t)SG_ADC_POT(k - 1);
   return (uint8_t)SG_ADC_POT(k);
 }
 
 // Selects input and starts its conversion.
-static inline void start_conversion(uint8_t input) {
+__attribute__((always_inline)) static inline void start_conversion(uint8_t input) {
   current = input;
   ADMUX = (uint8_t)(_BV(REFS0) | (input & 0x07));
   if (input & 0x08) ADCSRB |= _BV(MUX5); else ADCSRB &= (uint8_t)~_BV(MUX5);

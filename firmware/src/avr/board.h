@@ -9,7 +9,7 @@ void init();
 uint8_t reset_cause();
 // Enables interrupts and the hardware watchdog (reset mode).
 void start();
-// True once per fired 1 kHz tick (clears the flag the tick ISR set).
+// True once per fired 1 kHz tick (takes one of the ticks the ISR counted as pending).
 bool take_tick();
 }  // namespace board
 

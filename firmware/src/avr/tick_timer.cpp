@@ -1,5 +1,7 @@
 // Timer1 in CTC mode at prescaler 1: compare match every 16000 cycles = 1 kHz. The ISR only counts milliseconds
-// and raises the tick flag; TCNT1 gives microseconds between ticks and the cycle count of the control tick.
+// and counts the tick as pending (a flag that remembers how often it was raised, so a main loop held up by a slow
+// command, e.g. settings being re-derived, runs the missed ticks late instead of losing them); TCNT1 gives
+// microseconds between ticks and the cycle count of the control tick.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <util/atomic.h>
@@ -10,14 +12,15 @@
 
 static constexpr uint16_t CYCLES_PER_TICK = F_CPU / 1000UL;  // 16000
 static volatile uint32_t ms_count;
-static volatile uint8_t tick_flag;
+static volatile uint8_t tick_pending;
 static uint16_t tick_start_tcnt;
 static uint8_t tick_start_ms;
 static uint16_t last_tick_cycles;
 
 ISR(TIMER1_COMPA_vect) {
   ms_count = ms_count + 1;
-  tick_flag = 1;
+  uint8_t p = tick_pending;
+  if (p != 0xFF) tick_pending = (uint8_t)(p + 1);
 }
 
 namespace board_detail {
@@ -33,10 +36,10 @@ void tick_timer_init() {
 }  // namespace board_detail
 
 namespace board {
-// True once per fired tick.
+// True once per fired tick (takes one pending tick).
 bool take_tick() {
-  if (!tick_flag) return false;
-  tick_flag = 0;
+  if (!tick_pending) return false;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { tick_pending = (uint8_t)(tick_pending - 1); }
   return true;
 }
 }  // namespace board
@@ -59,19 +62,19 @@ uint32_t micros() {
 void tick_marker(bool in_tick) {
   uint16_t t;
   uint8_t m;
+  if (!in_tick) SG_TICK_MARK = 0;  // the instrument's window closes first; the arithmetic below is not the tick's
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     t = TCNT1;
     m = (uint8_t)ms_count;
     if ((TIFR1 & _BV(OCF1A)) && t < CYCLES_PER_TICK / 2) ++m;
   }
   if (in_tick) {
-    SG_TICK_MARK = 1;
     tick_start_tcnt = t;
     tick_start_ms = m;
+    SG_TICK_MARK = 1;
   } else {
     uint32_t c = (uint32_t)(uint8_t)(m - tick_start_ms) * CYCLES_PER_TICK + t - tick_start_tcnt;
     last_tick_cycles = c > 0xFFFFUL ? 0xFFFF : (uint16_t)c;
-    SG_TICK_MARK = 0;
   }
 }
 

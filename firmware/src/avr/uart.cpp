@@ -9,10 +9,11 @@
 #include "core/config.h"
 #include "core/platform.h"
 
-static_assert(SG_UART_RX_SIZE <= 256 && (SG_UART_RX_SIZE & (SG_UART_RX_SIZE - 1)) == 0, "rx ring: power of 2 <= 256");
-static_assert(SG_UART_TX_SIZE <= 256 && (SG_UART_TX_SIZE & (SG_UART_TX_SIZE - 1)) == 0, "tx ring: power of 2 <= 256");
-static constexpr uint8_t RX_MASK = (uint8_t)(SG_UART_RX_SIZE - 1);
-static constexpr uint8_t TX_MASK = (uint8_t)(SG_UART_TX_SIZE - 1);
+static_assert(SG_UART_RX_SIZE >= 2 && SG_UART_RX_SIZE <= 256, "rx ring: 2..256 bytes");
+static_assert(SG_UART_TX_SIZE >= 2 && SG_UART_TX_SIZE <= 256, "tx ring: 2..256 bytes");
+// Ring index after i (any ring size: a compare instead of a mask).
+static inline uint8_t next_rx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_RX_SIZE ? 0 : i + 1); }
+static inline uint8_t next_tx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_TX_SIZE ? 0 : i + 1); }
 static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL);
 
 static uint8_t rx_buf[SG_UART_RX_SIZE];
@@ -24,7 +25,7 @@ ISR(USART0_RX_vect) {
   uint8_t status = UCSR0A;
   uint8_t b = UDR0;
   if (status & _BV(DOR0)) rx_lost = rx_lost + 1;  // hardware overrun: a byte was lost before this one
-  uint8_t next = (uint8_t)((rx_head + 1) & RX_MASK);
+  uint8_t next = next_rx(rx_head);
   if (next == rx_tail) {
     rx_lost = rx_lost + 1;
     return;
@@ -40,7 +41,7 @@ ISR(USART0_UDRE_vect) {
     return;
   }
   UDR0 = tx_buf[t];
-  tx_tail = (uint8_t)((t + 1) & TX_MASK);
+  tx_tail = next_tx(t);
 }
 
 namespace board_detail {
@@ -57,9 +58,10 @@ namespace platform {
 
 // Free bytes in the transmit ring.
 uint16_t uart_tx_free() {
-  uint8_t used;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { used = (uint8_t)((tx_head - tx_tail) & TX_MASK); }
-  return (uint16_t)(TX_MASK - used);
+  uint8_t h, t;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { h = tx_head, t = tx_tail; }
+  uint16_t used = h >= t ? (uint16_t)(h - t) : (uint16_t)(SG_UART_TX_SIZE - t + h);
+  return (uint16_t)(SG_UART_TX_SIZE - 1 - used);
 }
 
 // Queues n bytes whole, or nothing.
@@ -68,7 +70,7 @@ bool uart_write(const uint8_t* data, uint8_t n) {
   uint8_t h = tx_head;  // only this function moves tx_head
   for (uint8_t i = 0; i < n; ++i) {
     tx_buf[h] = data[i];
-    h = (uint8_t)((h + 1) & TX_MASK);
+    h = next_tx(h);
   }
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     tx_head = h;
@@ -82,7 +84,7 @@ bool uart_read(uint8_t& byte) {
   uint8_t t = rx_tail;  // only this function moves rx_tail
   if (t == rx_head) return false;
   byte = rx_buf[t];
-  rx_tail = (uint8_t)((t + 1) & RX_MASK);
+  rx_tail = next_rx(t);
   return true;
 }
 

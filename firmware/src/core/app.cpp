@@ -22,11 +22,8 @@ namespace app {
 static link::FrameParser parser;
 static uint16_t worst_tick;
 static uint8_t cause;
-static bool ack_pending;
-static uint8_t ack_seq, ack_id;
 static uint16_t led_count;
 static bool led_on;
-static uint8_t control_due;  // channels whose control law is due (bit per channel), set by the tick
 
 constexpr uint8_t RX_BYTES_PER_POLL = 64;  // bounds one poll() so the tick is never starved
 
@@ -43,12 +40,6 @@ void configure_all() {
 uint16_t tick_max() { return worst_tick; }
 // MCUSR bits given to init().
 uint8_t reset_cause() { return cause; }
-// Remembers the frame whose ACK is sent when the EEPROM save finishes.
-void defer_ack(uint8_t seq, uint8_t id) {
-  ack_pending = true;
-  ack_seq = seq;
-  ack_id = id;
-}
 
 // Boot: every output safe first, then settings, then the rest of the state.
 void init(uint8_t reset_cause_bits) {
@@ -60,10 +51,9 @@ void init(uint8_t reset_cause_bits) {
   platform::set_led(false);
   cause = (uint8_t)(reset_cause_bits & 0x1F);
   worst_tick = 0;
-  ack_pending = false;
+  commands::reset();
   led_count = 0;
   led_on = false;
-  control_due = 0;
   systick::reset();
   link::reset();
   link::writer_reset();
@@ -89,24 +79,16 @@ static void led() {
   platform::set_led(led_on);
 }
 
-// The 1 kHz control tick: sampling and filters, safety, coil soft-PWM, pump, telemetry schedule. It stays
-// float-free; the control laws (float PID, ~2000 cycles each) it schedules run in poll() right after it, each
-// channel every CONTROL_DIV ticks, so the tick's worst case does not depend on the modes.
-void tick() {
+// The 1 kHz control tick, integer only: sampling and filters, safety, then for every channel its control law
+// (PID / bang-bang / trajectory in fixed point) and its coil soft-PWM, then pump, telemetry schedule, LED, watchdog.
+__attribute__((noinline)) void tick() {
   platform::tick_marker(true);
   systick::advance();
-  uint32_t now = systick::ticks();
   sensors::tick();
-  safety::tick(now, platform::estop_input());
-  uint8_t slot = (uint8_t)(now % cfg::CONTROL_DIV);
-  bool demand = false;
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
-    if (c % cfg::CONTROL_DIV == slot) control_due |= (uint8_t)(1u << c);
-    channel::drive(c);
-    demand = demand || channel::demands_air(c);
-  }
+  safety::tick(systick::ticks(), platform::estop_input());
+  bool demand = channel::tick();
   bool inhibit = safety::latched() || (safety::faults() & (1u << proto::Fault::SUPPLY_SENSOR));
-  pump::tick(now, demand, inhibit);
+  pump::tick(systick::ticks(), demand, inhibit);
   telemetry::tick();
   led();
   platform::watchdog_kick();
@@ -115,20 +97,10 @@ void tick() {
   if (cycles > worst_tick) worst_tick = cycles;
 }
 
-// Main-loop work: due control laws, EEPROM progress, received frames, telemetry.
+// Main-loop work: EEPROM progress, received frames, telemetry.
 void poll() {
-  if (control_due) {
-    uint32_t now = systick::ticks();
-    for (uint8_t c = 0; c < cfg::CHANNELS; ++c)
-      if (control_due & (1u << c)) channel::control(c, now);
-    control_due = 0;
-  }
   uint8_t st;
-  if (settings::save_step(systick::ticks(), &st) && ack_pending) {
-    ack_pending = false;
-    if (st != proto::Status::OK) link::bump(link::counters.rx_refused);
-    commands::send_ack(ack_seq, ack_id, st);
-  }
+  if (settings::save_step(systick::ticks(), &st)) commands::deferred_done(st);
   uint8_t byte;
   for (uint8_t n = 0; n < RX_BYTES_PER_POLL; ++n) {
     if (platform::uart_tx_free() < link::REPLY_RESERVE) break;  // replies must fit: leave the rest queued

@@ -9,6 +9,4 @@ void configure_all();
 uint16_t tick_max();
 // MCUSR bits given to init().
 uint8_t reset_cause();
-// Remembers the frame whose ACK is sent when the EEPROM save finishes.
-void defer_ack(uint8_t seq, uint8_t id);
 }  // namespace app

@@ -4,6 +4,7 @@
 #include "channel.h"
 #include "systick.h"
 #include "config.h"
+#include "crc16.h"
 #include "frame_writer.h"
 #include "generated/protocol.h"
 #include "link_counters.h"
@@ -54,7 +55,7 @@ static uint8_t on_heartbeat(const link::Frame&) { return OK; }
 
 // SESSION: opens or closes the host session.
 static uint8_t on_session(const link::Frame& f) {
-  SessionMsg m;
+  SessionMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (m.open > 1) return Status::OUT_OF_RANGE;
   safety::set_session(m.open == 1, systick::ticks());
@@ -63,7 +64,7 @@ static uint8_t on_session(const link::Frame& f) {
 
 // SET_MODE: switches the mode of one or all channels (VENT is allowed in any state).
 static uint8_t on_set_mode(const link::Frame& f) {
-  SetModeMsg m;
+  SetModeMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (!valid_channel(m.channel, true)) return Status::BAD_CHANNEL;
   if (m.mode > Mode::POT_DUTY) return Status::OUT_OF_RANGE;
@@ -76,7 +77,7 @@ static uint8_t on_set_mode(const link::Frame& f) {
   }
   for (uint8_t c = first(m.channel); c < last(m.channel); ++c) {
     if (m.mode == Mode::TRAJECTORY) {
-      channel::start_trajectory(c, systick::ticks(), 1);
+      channel::start_trajectory(c, 1);
     } else {
       channel::set_mode(c, m.mode);
     }
@@ -86,7 +87,7 @@ static uint8_t on_set_mode(const link::Frame& f) {
 
 // SET_PRESSURE: PID to a setpoint (clipped to p_max).
 static uint8_t on_set_pressure(const link::Frame& f) {
-  SetPressureMsg m;
+  SetPressureMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   uint8_t st = check_active(m.channel);
   if (st != OK) return st;
@@ -97,7 +98,7 @@ static uint8_t on_set_pressure(const link::Frame& f) {
 
 // SET_DUTY: open-loop valve duty.
 static uint8_t on_set_duty(const link::Frame& f) {
-  SetDutyMsg m;
+  SetDutyMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   uint8_t st = check_active(m.channel);
   if (st != OK) return st;
@@ -108,7 +109,7 @@ static uint8_t on_set_duty(const link::Frame& f) {
 
 // SET_BANGBANG: hysteresis control around a setpoint.
 static uint8_t on_set_bangbang(const link::Frame& f) {
-  SetBangbangMsg m;
+  SetBangbangMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   uint8_t st = check_active(m.channel);
   if (st != OK) return st;
@@ -122,12 +123,12 @@ static uint8_t on_set_bangbang(const link::Frame& f) {
 
 // True while channel c plays a trajectory that has not finished.
 static bool playing(uint8_t c) {
-  return channel::mode(c) == Mode::TRAJECTORY && !trajectory::finished(c);
+  return channel::playing(c);
 }
 
 // TRAJECTORY_CLEAR: forgets the points of one or all channels.
 static uint8_t on_trajectory_clear(const link::Frame& f) {
-  TrajectoryClearMsg m;
+  TrajectoryClearMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (!valid_channel(m.channel, true)) return Status::BAD_CHANNEL;
   for (uint8_t c = first(m.channel); c < last(m.channel); ++c)
@@ -138,7 +139,7 @@ static uint8_t on_trajectory_clear(const link::Frame& f) {
 
 // TRAJECTORY_POINT: appends one profile point.
 static uint8_t on_trajectory_point(const link::Frame& f) {
-  TrajectoryPointMsg m;
+  TrajectoryPointMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (!valid_channel(m.channel, false)) return Status::BAD_CHANNEL;
   if (playing(m.channel)) return Status::BUSY;
@@ -147,7 +148,7 @@ static uint8_t on_trajectory_point(const link::Frame& f) {
 
 // TRAJECTORY_START: starts the profiles of the masked channels on the same tick.
 static uint8_t on_trajectory_start(const link::Frame& f) {
-  TrajectoryStartMsg m;
+  TrajectoryStartMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (m.mask == 0 || (cfg::CHANNELS < 8 && (m.mask >> cfg::CHANNELS) != 0)) return Status::BAD_CHANNEL;
   if (safety::latched()) return Status::FAULT_LATCHED;
@@ -156,9 +157,8 @@ static uint8_t on_trajectory_start(const link::Frame& f) {
     if (safety::channel_blocked(c)) return Status::FAULT_LATCHED;
     if (!trajectory::startable(c)) return Status::TRAJECTORY_INVALID;
   }
-  uint32_t now = systick::ticks();
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c)
-    if (m.mask & (1 << c)) channel::start_trajectory(c, now, m.loops);
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c)  // same poll, so they start on the same tick
+    if (m.mask & (1 << c)) channel::start_trajectory(c, m.loops);
   return OK;
 }
 
@@ -173,7 +173,7 @@ static uint8_t on_clear_faults(const link::Frame&) { return safety::clear(); }
 
 // SET_TELEMETRY: telemetry rate.
 static uint8_t on_set_telemetry(const link::Frame& f) {
-  SetTelemetryMsg m;
+  SetTelemetryMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (m.rate > telemetry::MAX_RATE) return Status::OUT_OF_RANGE;
   telemetry::set_rate(m.rate);
@@ -182,11 +182,11 @@ static uint8_t on_set_telemetry(const link::Frame& f) {
 
 // GET_SETTING: answers SETTING.
 static uint8_t on_get_setting(const link::Frame& f) {
-  GetSettingMsg m;
+  GetSettingMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   uint8_t st = settings::check_address(m.setting, m.channel, false);
   if (st != OK) return st;
-  SettingMsg r;
+  SettingMsg r{};
   r.setting = m.setting;
   r.channel = m.channel;
   r.value = settings::get(m.setting, m.channel == CHANNEL_ALL ? 0 : m.channel);
@@ -197,7 +197,7 @@ static uint8_t on_get_setting(const link::Frame& f) {
 
 // SET_SETTING: range-checked write into RAM.
 static uint8_t on_set_setting(const link::Frame& f) {
-  SetSettingMsg m;
+  SetSettingMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   uint8_t st = settings::set(m.setting, m.channel, m.value);
   if (st == OK) app::configure_all();
@@ -205,10 +205,9 @@ static uint8_t on_set_setting(const link::Frame& f) {
 }
 
 // SAVE_SETTINGS: starts the EEPROM write; the ACK follows when it is done and verified.
-static uint8_t on_save_settings(const link::Frame& f) {
+static uint8_t on_save_settings(const link::Frame&) {
   uint8_t st = settings::save_begin();
   if (st != OK) return st;
-  app::defer_ack(f.seq, f.id);
   return DEFERRED;
 }
 
@@ -222,7 +221,7 @@ static uint8_t on_reset_settings(const link::Frame&) {
 
 // GET_STATUS: answers STATUS.
 static uint8_t on_get_status(const link::Frame&) {
-  StatusMsg s;
+  StatusMsg s{};
   const link::Counters& k = link::counters;
   s.faults = safety::faults();
   s.rx_frames = k.rx_frames;
@@ -245,7 +244,7 @@ static uint8_t on_get_status(const link::Frame&) {
 
 // Sends IDENTIFY.
 void send_identify() {
-  IdentifyMsg m;
+  IdentifyMsg m{};
   m.protocol_version = PROTOCOL_VERSION;
   m.fw_major = cfg::FW_MAJOR;
   m.fw_minor = cfg::FW_MINOR;
@@ -276,35 +275,38 @@ static_assert(longest(IDENTIFY_REQUEST_LEN, HEARTBEAT_LEN, SESSION_LEN, SET_MODE
 struct Entry {
   uint8_t id;
   uint8_t len;
-  uint8_t always;  // allowed while a fault is latched (the handler may still refuse)
+  uint8_t flags;   // ALWAYS: allowed while a fault is latched (the handler may still refuse); QUERY: answered
+                   // with data, so a retransmission is simply answered again
   Handler fn;
 };
 
+constexpr uint8_t ALWAYS = 1, QUERY = 2;
+
 // Every host->device message, in schema order.
 static const Entry TABLE[] SG_FLASH = {
-    {MSG_IDENTIFY_REQUEST, IDENTIFY_REQUEST_LEN, 1, on_identify_request},
-    {MSG_HEARTBEAT, HEARTBEAT_LEN, 1, on_heartbeat},
-    {MSG_SESSION, SESSION_LEN, 1, on_session},
-    {MSG_SET_MODE, SET_MODE_LEN, 1, on_set_mode},
+    {MSG_IDENTIFY_REQUEST, IDENTIFY_REQUEST_LEN, ALWAYS | QUERY, on_identify_request},
+    {MSG_HEARTBEAT, HEARTBEAT_LEN, ALWAYS, on_heartbeat},
+    {MSG_SESSION, SESSION_LEN, ALWAYS, on_session},
+    {MSG_SET_MODE, SET_MODE_LEN, ALWAYS, on_set_mode},
     {MSG_SET_PRESSURE, SET_PRESSURE_LEN, 0, on_set_pressure},
     {MSG_SET_DUTY, SET_DUTY_LEN, 0, on_set_duty},
     {MSG_SET_BANGBANG, SET_BANGBANG_LEN, 0, on_set_bangbang},
     {MSG_TRAJECTORY_CLEAR, TRAJECTORY_CLEAR_LEN, 0, on_trajectory_clear},
     {MSG_TRAJECTORY_POINT, TRAJECTORY_POINT_LEN, 0, on_trajectory_point},
     {MSG_TRAJECTORY_START, TRAJECTORY_START_LEN, 0, on_trajectory_start},
-    {MSG_ESTOP, ESTOP_LEN, 1, on_estop},
-    {MSG_CLEAR_FAULTS, CLEAR_FAULTS_LEN, 1, on_clear_faults},
-    {MSG_SET_TELEMETRY, SET_TELEMETRY_LEN, 1, on_set_telemetry},
-    {MSG_GET_SETTING, GET_SETTING_LEN, 1, on_get_setting},
+    {MSG_ESTOP, ESTOP_LEN, ALWAYS, on_estop},
+    {MSG_CLEAR_FAULTS, CLEAR_FAULTS_LEN, ALWAYS, on_clear_faults},
+    {MSG_SET_TELEMETRY, SET_TELEMETRY_LEN, ALWAYS, on_set_telemetry},
+    {MSG_GET_SETTING, GET_SETTING_LEN, ALWAYS | QUERY, on_get_setting},
     {MSG_SET_SETTING, SET_SETTING_LEN, 0, on_set_setting},
     {MSG_SAVE_SETTINGS, SAVE_SETTINGS_LEN, 0, on_save_settings},
     {MSG_RESET_SETTINGS, RESET_SETTINGS_LEN, 0, on_reset_settings},
-    {MSG_GET_STATUS, GET_STATUS_LEN, 1, on_get_status},
+    {MSG_GET_STATUS, GET_STATUS_LEN, ALWAYS | QUERY, on_get_status},
 };
 
 // Sends the ACK of a command.
 void send_ack(uint8_t seq, uint8_t id, uint8_t status) {
-  AckMsg a;
+  AckMsg a{};
   a.ack_seq = seq;
   a.ack_id = id;
   a.status = status;
@@ -312,10 +314,44 @@ void send_ack(uint8_t seq, uint8_t id, uint8_t status) {
   link::send(MSG_ACK, out, encode(a, out));
 }
 
+// The last command acted on, so that a retransmission (same seq, id and payload, the host's retry of a command
+// whose ACK it missed or is still waiting for) is answered with the same ACK instead of running it again.
+struct Last {
+  uint16_t tick;      // when it (or its latest retransmission) arrived (low 16 bits of the tick count)
+  uint16_t crc;       // CRC-16 of its payload
+  uint8_t seq, id;
+  uint8_t status;     // the ACK it got
+  bool valid;
+  bool pending;       // its ACK is deferred (SAVE_SETTINGS still writing)
+};
+static Last prev;
+constexpr uint32_t RETRY_WINDOW = 2000;  // ticks: later, an identical frame is a new command
+
+// Forgets the last command (boot).
+void reset() { prev.valid = prev.pending = false; }
+
+// True when f repeats the last command within the retry window (then it is answered, not run again).
+static bool retransmission(const link::Frame& f, uint16_t crc, uint32_t now) {
+  if (!prev.valid || f.seq != prev.seq || f.id != prev.id || crc != prev.crc) return false;
+  if ((uint16_t)((uint16_t)now - prev.tick) > RETRY_WINDOW) return false;
+  prev.tick = (uint16_t)now;
+  return true;
+}
+
+// The deferred command (SAVE_SETTINGS) finished with status st: sends its ACK.
+void deferred_done(uint8_t st) {
+  if (!prev.pending) return;
+  prev.pending = false;
+  prev.status = st;
+  if (st != OK) link::bump(link::counters.rx_refused);
+  send_ack(prev.seq, prev.id, st);
+}
+
 // Acts on one verified frame and answers it.
 void dispatch(const link::Frame& f) {
-  safety::feed_link(systick::ticks());
-  Entry e;
+  uint32_t now = systick::ticks();
+  safety::feed_link(now);
+  Entry e{};
   bool found = false;
   for (uint8_t i = 0; i < sizeof(TABLE) / sizeof(TABLE[0]); ++i) {
     sg_flash_read(&e, &TABLE[i], sizeof(Entry));
@@ -324,6 +360,11 @@ void dispatch(const link::Frame& f) {
       break;
     }
   }
+  uint16_t crc = crc16::compute(f.payload, f.len);
+  if (found && !(e.flags & QUERY) && retransmission(f, crc, now)) {
+    if (!prev.pending) send_ack(f.seq, f.id, prev.status);  // a deferred ACK answers every copy when it is sent
+    return;
+  }
   uint8_t status;
   if (!found) {
     status = Status::UNKNOWN_MESSAGE;
@@ -331,11 +372,18 @@ void dispatch(const link::Frame& f) {
   } else if (f.len != e.len) {
     status = Status::BAD_LENGTH;
     link::bump(link::counters.rx_length_errors);
-  } else if (!e.always && safety::latched()) {
+  } else if (!(e.flags & ALWAYS) && safety::latched()) {
     status = Status::FAULT_LATCHED;
   } else {
     status = e.fn(f);
   }
+  prev.valid = found && !(e.flags & QUERY);
+  prev.seq = f.seq;
+  prev.id = f.id;
+  prev.crc = crc;
+  prev.tick = (uint16_t)now;
+  prev.pending = status == DEFERRED;
+  prev.status = status;
   if (status == DEFERRED) return;
   if (status != OK && status != Status::UNKNOWN_MESSAGE && status != Status::BAD_LENGTH)
     link::bump(link::counters.rx_refused);

@@ -18,12 +18,14 @@
 #define SG_GIT_HASH 0x00000000UL
 #endif
 
-// UART ring sizes (bytes). The AVR layer and the native shim size their queues with these.
+// UART ring sizes (bytes). The AVR layer and the native shim size their queues with these. TX: two 47-byte
+// telemetry frames (4 channels) -- the main loop queues one every 2 ms at 500 Hz and the line drains 50 bytes in
+// that time; RX: a longest command frame (16-byte payload, 22 bytes on the wire) plus a tick's worth of bytes.
 #ifndef SG_UART_RX_SIZE
-#define SG_UART_RX_SIZE 64
+#define SG_UART_RX_SIZE 48
 #endif
 #ifndef SG_UART_TX_SIZE
-#define SG_UART_TX_SIZE 128
+#define SG_UART_TX_SIZE 96
 #endif
 
 namespace cfg {
@@ -36,8 +38,6 @@ constexpr uint32_t BAUD = SG_BAUD;
 constexpr uint16_t UART_RX_SIZE = SG_UART_RX_SIZE;
 constexpr uint16_t UART_TX_SIZE = SG_UART_TX_SIZE;
 constexpr uint16_t TICK_HZ = 1000;            // control tick rate; 1 tick = 1 ms
-constexpr uint8_t CONTROL_DIV = 4;            // each channel's control law runs every CONTROL_DIV ticks
-constexpr float CONTROL_DT = (float)CONTROL_DIV / TICK_HZ;  // s
 constexpr uint8_t SENSOR_PERSIST = 20;        // ticks a reading must sit at a rail before it is a fault
 constexpr uint8_t ESTOP_PERSIST = 2;          // ticks the e-stop input must read pressed
 constexpr uint8_t SETTLE_TICKS = 20;          // sensor checks start after this many ticks from boot

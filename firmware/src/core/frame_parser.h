@@ -18,8 +18,8 @@ struct Frame {
 
 // Longest payload the firmware receives. Host->device commands are short (the longest, TRAJECTORY_POINT, has
 // 10 bytes; commands.cpp asserts every command fits), so the receive buffer is not sized for MAX_PAYLOAD:
-// a longer frame -- never a valid command -- is counted as an overflow. Saves 32 B of the 2 KB RAM budget.
-constexpr uint8_t RX_MAX_PAYLOAD = 32;
+// a longer frame -- never a valid command -- is counted as an overflow. Saves 48 B of the 2 KB RAM budget.
+constexpr uint8_t RX_MAX_PAYLOAD = 16;
 
 class FrameParser {
  public:

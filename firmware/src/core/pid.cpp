@@ -2,31 +2,36 @@
 
 namespace pid {
 
-// Clears the integrator and derivative history.
-void reset(State& s) {
-  s.integral = 0.0f;
-  s.started = false;
+// Float gain (duty Q14 per unit) as mantissa and scale code: the smallest scale whose mantissa fits 16 bits.
+static void encode(float v, uint16_t& m, uint8_t& s) {
+  m = 0;
+  s = 1;
+  if (!(v > 0.0f)) return;
+  float q = v * 256.0f;
+  for (s = 0; s < 3 && q >= 65535.5f; ++s) q *= (1.0f / 256.0f);
+  m = q >= 65535.5f ? 65535 : (uint16_t)(q + 0.5f);
 }
 
-// One PID update; the integrator only moves when that does not push a saturated output further.
-float step(State& s, const Gains& g, float setpoint, float measurement, float previous, float dt) {
-  float error = setpoint - measurement;
-  float d = 0.0f;
-  if (s.started && g.kd != 0.0f) d = -g.kd * (measurement - previous) / dt;
-  s.started = true;
-  float base = g.kp * error + d + g.kff * setpoint;
-  float trial = s.integral + g.ki * error * dt;
-  float out = base + trial;
-  bool push_high = out > g.out_max && error > 0.0f;
-  bool push_low = out < g.out_min && error < 0.0f;
-  if (!push_high && !push_low) s.integral = trial;
-  // Keep the integrator itself inside the output range so it recovers at once when the error changes sign.
-  if (s.integral > g.out_max) s.integral = g.out_max;
-  if (s.integral < g.out_min) s.integral = g.out_min;
-  out = base + s.integral;
-  if (out > g.out_max) out = g.out_max;
-  if (out < g.out_min) out = g.out_min;
-  return out;
+// Gains from the SI settings.
+Gains make(float kp, float ki, float kd, float kff, float pa_per_count, float dt) {
+  const float unit = pa_per_count * (float)FULL * 16384.0f;  // duty Q14 per (1/Pa) per count
+  const float v[4] = {kp * unit, ki * dt * unit, kd / dt * unit, kff * unit};
+  Gains g;
+  g.scales = 0;
+  for (uint8_t i = 0; i < 4; ++i) {
+    uint8_t s;
+    encode(v[i], g.m[i], s);
+    g.scales = (uint8_t)(g.scales | (s << (2 * i)));
+  }
+  return g;
+}
+
+// Value of one gain.
+float value(const Gains& g, uint8_t i) {
+  uint8_t s = (uint8_t)((g.scales >> (2 * i)) & 3);
+  float v = (float)g.m[i] * (1.0f / 256.0f);
+  for (uint8_t k = 0; k < s; ++k) v *= 256.0f;
+  return v;
 }
 
 }  // namespace pid

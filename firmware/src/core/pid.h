@@ -1,22 +1,77 @@
-// PID pressure controller: P on error, I with clamping anti-windup, D on measurement, setpoint feed-forward.
+// PID pressure controller in fixed point, run by the 1 kHz tick in the sensor's count domain: P on error, I with
+// clamping anti-windup, D on measurement, setpoint feed-forward. Inputs are Q6 ADC counts (int16), the output
+// sum is duty units in Q14. Every product is one 16x16->32-bit multiply; gains are a 16-bit mantissa with a
+// byte-aligned scale (a shift by a multiple of 8: byte moves, no shift loops), converted once by make().
 #pragma once
+#include <stdint.h>
 
 namespace pid {
 
+constexpr int32_t FULL = 10000;              // output: duty units, 10000 = 100 %
+constexpr int32_t FULL_Q = FULL << 14;       // the output sum and the integrator are duty units in Q14
+constexpr int32_t TERM_MAX = 1L << 28;       // each term saturates at ~1.6 x full scale (sums stay in 31 bits)
+constexpr uint8_t KP = 0, KI = 1, KD = 2, KFF = 3;
+
+// Gains in duty Q14 per Q6 count: value of gain i = m[i] * 2^(8 * scale_i - 8), scale_i = (scales >> 2i) & 3.
 struct Gains {
-  float kp, ki, kd, kff;  // duty per Pa, duty per (Pa s), duty s per Pa, duty per Pa of setpoint
-  float out_min, out_max; // output limits (duty fraction; -1 allowed with an exhaust valve)
+  uint16_t m[4];   // kp (per count of error), ki (per count per tick), kd (per count of change per tick), kff
+  uint8_t scales;  // 2 bits per gain
 };
 
-struct State {
-  float integral;         // duty fraction
-  bool started;           // false until the first step (no derivative kick)
-};
+// Gains from the SI settings: kp [1/Pa], ki [1/(Pa s)], kd [s/Pa], kff [1/Pa]; pa_per_count = pascals per Q6
+// count of the channel's sensor; dt = tick period [s].
+Gains make(float kp, float ki, float kd, float kff, float pa_per_count, float dt);
+// Value of one gain (duty Q14 per unit), for tests and documentation.
+float value(const Gains& g, uint8_t i);
+// Inline below (the tick runs them for every channel every 1 ms):
+// e * gain with e's sign, saturated at +-TERM_MAX (scale s = 0..3) -- mul_sat(e, m, s);
+// a * gain for a non-negative input, saturated at TERM_MAX -- mul_sat_u(a, m, s);
+// One update. e = setpoint - measurement (Q6 counts, saturated), dy = change of the filtered reading in the last
+// tick (Q6 counts; used when derivative is true, i.e. not on the first step), ff = setpoint above 0 Pa (Q6 counts).
+// integral: duty Q14, kept inside the output range. Output 0..FULL, or -FULL..FULL with bidirectional.
 
-// Clears the integrator and derivative history.
-void reset(State& s);
-// One update over dt seconds (previous = the measurement of the last step); returns the output within
-// [out_min, out_max].
-float step(State& s, const Gains& g, float setpoint, float measurement, float previous, float dt);
+// Saturates p at +-TERM_MAX.
+inline int32_t sat(int32_t p) { return p > TERM_MAX ? TERM_MAX : p < -TERM_MAX ? -TERM_MAX : p; }
+
+// e * m * 2^(8s - 8), saturated: one 16x16 multiply, then a byte shift.
+__attribute__((always_inline)) inline int32_t mul_sat(int16_t e, uint16_t m, uint8_t s) {
+  int32_t p = (int32_t)e * m;  // |p| < 2^31
+  if (s == 0) return p >> 8;   // |p| / 256 < 2^23
+  if (s == 1) return sat(p);
+  if (s == 2) return p >= (TERM_MAX >> 8) ? TERM_MAX : p <= -(TERM_MAX >> 8) ? -TERM_MAX : p * 256;
+  return p >= (TERM_MAX >> 16) ? TERM_MAX : p <= -(TERM_MAX >> 16) ? -TERM_MAX : p * 65536;
+}
+
+// a * m * 2^(8s - 8) for a >= 0, saturated.
+__attribute__((always_inline)) inline int32_t mul_sat_u(uint16_t a, uint16_t m, uint8_t s) {
+  uint32_t p = (uint32_t)a * m;
+  if (s == 0) return (int32_t)(p >> 8);
+  if (s == 1) return p > (uint32_t)TERM_MAX ? TERM_MAX : (int32_t)p;
+  if (s == 2) return p >= (uint32_t)(TERM_MAX >> 8) ? TERM_MAX : (int32_t)(p << 8);
+  return p >= (uint32_t)(TERM_MAX >> 16) ? TERM_MAX : (int32_t)(p << 16);
+}
+
+// One PID update; the integrator only moves when that does not push a saturated output further.
+__attribute__((always_inline)) inline int16_t step(int32_t& integral, const Gains& g, int16_t e, int16_t dy, uint16_t ff, bool derivative,
+             bool bidirectional) {
+  const uint8_t sc = g.scales;
+  int32_t base = mul_sat(e, g.m[KP], (uint8_t)(sc & 3));                                  // |base| <= 3 TERM_MAX
+  if (derivative && g.m[KD]) base -= mul_sat(dy, g.m[KD], (uint8_t)((sc >> 4) & 3));
+  if (g.m[KFF]) base += mul_sat_u(ff, g.m[KFF], (uint8_t)(sc >> 6));
+  int32_t trial = integral;
+  if (g.m[KI]) trial += mul_sat(e, g.m[KI], (uint8_t)((sc >> 2) & 3));                     // |trial| <= FULL_Q + TERM_MAX
+  const int32_t hi = FULL_Q, lo = bidirectional ? -FULL_Q : 0;
+  int32_t out = base + trial;
+  bool push_high = out > hi && e > 0;
+  bool push_low = out < lo && e < 0;
+  if (!push_high && !push_low) integral = trial;
+  // Keep the integrator itself inside the output range so it recovers at once when the error changes sign.
+  if (integral > hi) integral = hi;
+  if (integral < lo) integral = lo;
+  out = base + integral;
+  if (out > hi) out = hi;
+  if (out < lo) out = lo;
+  return (int16_t)((out * 4 + 0x8000L) >> 16);  // Q14 -> units, rounded: out * 4 fits, then a byte shift
+}
 
 }  // namespace pid

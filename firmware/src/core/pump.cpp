@@ -10,17 +10,16 @@ namespace pump {
 using namespace proto;
 
 static bool on;
-static bool ever_demanded;
-static uint32_t last_demand;
+static uint32_t idle_left;   // ticks the pump may still run after the last demand
 static uint32_t idle_ticks;
 static bool fitted;
 static uint8_t duty;
+static uint16_t on_below, off_above;  // supply thresholds as filtered readings, Q6 counts
 
 // Pump off, idle timer expired.
 void reset() {
   on = false;
-  ever_demanded = false;
-  last_demand = 0;
+  idle_left = 0;
   platform::set_pump(0);
 }
 
@@ -29,23 +28,26 @@ void configure() {
   idle_ticks = (uint32_t)(settings::get(Setting::PUMP_IDLE) * 1000.0f + 0.5f);
   fitted = sensors::supply_fitted();
   duty = (uint8_t)(settings::get(Setting::PUMP_DUTY) * 255.0f + 0.5f);
+  on_below = sensors::count_for_pa(sensors::SUPPLY, settings::get(Setting::SUPPLY_ON));
+  off_above = sensors::count_for_pa(sensors::SUPPLY, settings::get(Setting::SUPPLY_OFF));
 }
 
 // One tick of pump control.
-void tick(uint32_t now, bool demand, bool inhibit) {
+void tick(uint32_t, bool demand, bool inhibit) {
   if (demand) {
-    last_demand = now;
-    ever_demanded = true;
+    idle_left = idle_ticks;
+  } else if (idle_left > 0) {
+    --idle_left;
   }
-  bool active = !inhibit && ever_demanded && (demand || (uint32_t)(now - last_demand) < idle_ticks);
+  bool active = !inhibit && (demand || idle_left > 0);
   if (!active) {
     on = false;
   } else if (!fitted) {
     on = true;
   } else {
-    float p = sensors::pressure(sensors::SUPPLY);
-    if (p < settings::get(Setting::SUPPLY_ON)) on = true;
-    if (p > settings::get(Setting::SUPPLY_OFF)) on = false;
+    uint16_t q = sensors::count(sensors::SUPPLY);  // the transfer rises with pressure
+    if (q < on_below) on = true;
+    if (q > off_above) on = false;
   }
   platform::set_pump(on ? duty : 0);
 }

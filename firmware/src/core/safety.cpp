@@ -18,10 +18,10 @@ static constexpr uint8_t CH_LATCH = (1 << ChannelFault::SENSOR_LOW) | (1 << Chan
 static uint16_t fault_bits;
 static uint8_t ch_faults[cfg::CHANNELS];
 static uint16_t over_count[cfg::CHANNELS];
-static uint16_t trip_q6[cfg::CHANNELS];  // trip level as filtered ADC counts in Q6 (Q8 readings compared >> 2)
+static uint16_t trip_c[cfg::CHANNELS];  // trip level as a filtered reading, Q6 counts
 static uint16_t trip_ticks;
 static uint16_t link_timeout_ticks;
-static uint32_t last_rx;
+static uint16_t since_rx;  // ticks since the last verified frame (saturates)
 static uint8_t estop_count;
 static bool session;
 static bool supply_fitted;
@@ -38,15 +38,14 @@ void reset(bool settings_defaulted, uint8_t reset_cause) {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) ch_faults[c] = 0, over_count[c] = 0;
   estop_count = 0;
   session = false;
-  last_rx = 0;
+  since_rx = 0;
   boot_ticks = 0;
 }
 
 // Recomputes trip thresholds and timeouts.
 void configure() {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
-    int32_t q6 = sensors::q8_for_pressure(c, settings::get(Setting::P_TRIP, c)) >> 2;
-    trip_q6[c] = q6 > 0xFFFF ? 0xFFFF : (uint16_t)q6;
+    trip_c[c] = sensors::count_for_pa(c, settings::get(Setting::P_TRIP, c));
   }
   trip_ticks = (uint16_t)(settings::get(Setting::TRIP_TIME) * cfg::TICK_HZ + 0.5f);
   link_timeout_ticks = (uint16_t)(settings::get(Setting::LINK_TIMEOUT) * cfg::TICK_HZ + 0.5f);
@@ -54,7 +53,7 @@ void configure() {
 }
 
 // True when channel c's filtered reading is above its trip level.
-static bool over_trip(uint8_t c) { return (uint16_t)(sensors::filtered_q8(c) >> 2) > trip_q6[c]; }
+static bool over_trip(uint8_t c) { return sensors::count(c) > trip_c[c]; }
 
 // Latches a fault bit.
 void trip(uint8_t b) {
@@ -65,14 +64,15 @@ void trip(uint8_t b) {
 }
 
 // One tick of supervision.
-void tick(uint32_t now, bool estop_pressed) {
+__attribute__((noinline)) void tick(uint32_t, bool estop_pressed) {
   if (estop_pressed) {
     if (estop_count < 255) ++estop_count;
     if (estop_count >= cfg::ESTOP_PERSIST && !(fault_bits & bit(Fault::ESTOP_INPUT))) trip(Fault::ESTOP_INPUT);
   } else {
     estop_count = 0;
   }
-  if (session && (uint32_t)(now - last_rx) > link_timeout_ticks && !(fault_bits & bit(Fault::LINK_LOST))) {
+  if (since_rx != 0xFFFF) ++since_rx;
+  if (session && since_rx > link_timeout_ticks && !(fault_bits & bit(Fault::LINK_LOST))) {
     trip(Fault::LINK_LOST);
   }
   if (boot_ticks < cfg::SETTLE_TICKS) {  // let the ADC and the filters settle before judging the sensors
@@ -104,12 +104,12 @@ void tick(uint32_t now, bool estop_pressed) {
 }
 
 // A verified frame arrived.
-void feed_link(uint32_t now) { last_rx = now; }
+void feed_link(uint32_t) { since_rx = 0; }
 
 // Opens or closes the host session.
-void set_session(bool open, uint32_t now) {
+void set_session(bool open, uint32_t) {
   session = open;
-  last_rx = now;
+  since_rx = 0;
 }
 
 // True while a session is open.

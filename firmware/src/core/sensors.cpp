@@ -9,18 +9,55 @@ namespace sensors {
 using namespace proto;
 
 constexpr uint8_t N = cfg::CHANNELS + 1;
-constexpr int32_t FULL_SCALE_Q8 = 1024L * 256L;  // ratiometric full scale (ADC = Vin * 1024 / Vref) in Q8
+constexpr uint8_t RAIL_HIGH = 0x80;  // rail counter: bit 7 = the reading is at the high rail
 
-static int32_t y[N];           // filtered readings, Q8
+// Affine transfer of one sensor: count c (Q6) <-> pressure p, p = (c - c0) * g.
+struct Transfer {
+  int32_t c0;     // Q6 count of 0 Pa (may lie outside the ADC range with a calibration offset)
+  uint16_t gm;    // Pa Q8 per Q6 count = gm * 2^-gs, gm in [2^15, 2^16)
+  int8_t gs;
+};
+
+namespace detail {
+Hot hot[N];
+}  // namespace detail
+using detail::hot;
+static Transfer tf[N];
+static uint32_t k32[cfg::CHANNELS];  // Q6 counts per 32 Pa, Q16 (channels: trajectory points -> counts)
 static bool primed;
-static int16_t alpha_q8;       // filter coefficient 1..256
+static uint8_t alpha_q8;        // filter coefficient 1..255 (256 = no filtering: stored as 0)
 static uint16_t raw_low, raw_high;
-static uint8_t low_count[N], high_count[N];
-static float gain_pa[N];       // Pa per Q8 count
-static float offset_pa[N];
+static bool fitted;
 
 // ADC input of sensor s.
 static uint8_t adc_input(uint8_t s) { return s == SUPPLY ? 4 : s; }
+
+// Counts per pascal (Q6) and the count of 0 Pa of sensor s, from the settings:
+// c = 65536 * (zero + slope * (p - offset) / gain).
+static void transfer(uint8_t s, float& counts_per_pa, float& c0) {
+  float zero, slope, gain = 1.0f, offset = 0.0f;
+  if (s == SUPPLY) {
+    zero = settings::get(Setting::SUPPLY_ZERO);
+    slope = settings::get(Setting::SUPPLY_SLOPE);
+  } else {
+    zero = settings::get(Setting::SENSOR_ZERO, s);
+    slope = settings::get(Setting::SENSOR_SLOPE, s);
+    gain = settings::get(Setting::CAL_GAIN, s);
+    offset = settings::get(Setting::CAL_OFFSET, s);
+  }
+  counts_per_pa = 65536.0f * slope / gain;
+  c0 = 65536.0f * zero - counts_per_pa * offset;
+}
+
+// Float -> int32, rounded and saturated.
+static int32_t round32(float v) {
+  if (v >= 2.1e9f) return 0x7FFFFFFFL;
+  if (v <= -2.1e9f) return -0x7FFFFFFFL;
+  return (int32_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
+}
+
+// Clamps a count to 0..COUNT_MAX.
+static uint16_t clamp_count(int32_t c) { return c < 0 ? 0 : c > COUNT_MAX ? COUNT_MAX : (uint16_t)c; }
 
 // Recomputes the filter coefficient, rail thresholds and transfer constants from the settings.
 void configure() {
@@ -28,85 +65,140 @@ void configure() {
   float dt = 1.0f / cfg::TICK_HZ;
   // First-order low-pass: alpha = dt / (tau + dt) (backward Euler; exact enough, no exp() needed).
   // Q8 resolution: alpha >= 1/256, so time constants above ~255 ms are limited to ~255 ms.
-  alpha_q8 = (int16_t)(256.0f * dt / (tau + dt) + 0.5f);
-  if (alpha_q8 < 1) alpha_q8 = 1;
+  int16_t a = (int16_t)(256.0f * dt / (tau + dt) + 0.5f);
+  if (a < 1) a = 1;
+  alpha_q8 = (uint8_t)(a >= 256 ? 0 : a);
   raw_low = (uint16_t)(settings::get(Setting::SENSOR_LOW) * 1024.0f + 0.5f);
   raw_high = (uint16_t)(settings::get(Setting::SENSOR_HIGH) * 1024.0f + 0.5f);
   for (uint8_t s = 0; s < N; ++s) {
-    float zero, slope, gain = 1.0f, offset = 0.0f;
-    if (s == SUPPLY) {
-      zero = settings::get(Setting::SUPPLY_ZERO);
-      slope = settings::get(Setting::SUPPLY_SLOPE);
-    } else {
-      zero = settings::get(Setting::SENSOR_ZERO, s);
-      slope = settings::get(Setting::SENSOR_SLOPE, s);
-      gain = settings::get(Setting::CAL_GAIN, s);
-      offset = settings::get(Setting::CAL_OFFSET, s);
+    float cpp, c0;
+    transfer(s, cpp, c0);
+    Transfer& t = tf[s];
+    t.c0 = round32(c0);
+    float m = 256.0f / cpp;  // Pa Q8 per count
+    int8_t sh = 0;
+    while (m < 32768.0f && sh < 60) m *= 2.0f, ++sh;
+    while (m >= 65536.0f && sh > -30) m *= 0.5f, --sh;
+    uint32_t mi = (uint32_t)(m + 0.5f);
+    t.gm = (uint16_t)(mi > 0xFFFF ? 0xFFFF : mi);
+    t.gs = sh;
+    if (s < cfg::CHANNELS) {
+      float k = cpp * 32.0f * 65536.0f;
+      k32[s] = k >= 4.2e9f ? 0xFFFFFFFFUL : (uint32_t)(k + 0.5f);
     }
-    // p = ((q / FULL_SCALE) - zero) / slope * gain + offset  =  q * gain_pa + offset_pa
-    gain_pa[s] = gain / (slope * (float)FULL_SCALE_Q8);
-    offset_pa[s] = offset - zero * gain / slope;
   }
+  fitted = cfg::CHANNELS <= 4 && settings::get(Setting::SUPPLY_FITTED) >= 0.5f;
 }
 
 // Forgets the filter state.
 void reset() {
   primed = false;
-  for (uint8_t s = 0; s < N; ++s) low_count[s] = high_count[s] = 0;
+  for (uint8_t s = 0; s < N; ++s) hot[s].rail = 0, hot[s].dy = 0;
 }
 
-// Samples and filters every sensor.
-void tick() {
-  for (uint8_t s = 0; s < N; ++s) {
+// x * a for a 16-bit x and an 8-bit a: two 8x8 hardware multiplies (no library call).
+static inline uint32_t mul16x8(uint16_t x, uint8_t a) {
+  uint16_t lo = (uint16_t)((uint8_t)x * a);
+  uint16_t hi = (uint16_t)((uint8_t)(x >> 8) * a);
+  return lo + ((uint32_t)hi << 8);
+}
+
+// Samples and filters every sensor: y += (x - y) * alpha in Q14 (16x8-bit multiply), rail counters.
+__attribute__((noinline)) void tick() {
+  const uint8_t a = primed ? alpha_q8 : 0;  // 0: take the reading as it is (priming, or no filtering)
+  const uint16_t low = raw_low, high = raw_high;
+  detail::Hot* h = hot;
+  for (uint8_t s = 0; s < N; ++s, ++h) {
     uint16_t raw = platform::adc_raw(adc_input(s));
     if (raw > 1023) raw = 1023;
-    int32_t x = (int32_t)raw << 8;
-    y[s] = primed ? y[s] + (((x - y[s]) * alpha_q8) >> 8) : x;
-    if (raw < raw_low) {
-      if (low_count[s] < 255) ++low_count[s];
+    uint16_t x = (uint16_t)(((uint16_t)(uint8_t)(raw >> 2) << 8) | (uint8_t)((uint8_t)raw << 6));  // raw << 6, no loop
+    Filtered v = h->y;
+    uint16_t old = (uint16_t)(v >> 8);
+    if (a == 0) {
+      v = (Filtered)((uint32_t)x << 8);
+    } else if (x >= old) {
+      v = (Filtered)(v + (Filtered)mul16x8((uint16_t)(x - old), a));
     } else {
-      low_count[s] = 0;
+      v = (Filtered)(v - (Filtered)mul16x8((uint16_t)(old - x), a));
     }
-    if (raw > raw_high) {
-      if (high_count[s] < 255) ++high_count[s];
+    h->y = v;
+    h->dy = primed ? (int16_t)((uint16_t)(v >> 8) - old) : 0;
+    uint8_t r = h->rail;
+    if (raw < low) {
+      r = (r & RAIL_HIGH) ? 1 : (uint8_t)(r < 127 ? r + 1 : r);
+    } else if (raw > high) {
+      r = (r & RAIL_HIGH) ? (uint8_t)(r < 255 ? r + 1 : r) : (uint8_t)(RAIL_HIGH | 1);
     } else {
-      high_count[s] = 0;
+      r = 0;
     }
+    h->rail = r;
   }
   primed = true;
 }
 
-// Filtered reading of sensor s in Q8 ADC counts.
-int32_t filtered_q8(uint8_t s) { return y[s]; }
+// Count of 0 Pa on sensor s.
+uint16_t zero_count(uint8_t s) { return clamp_count(tf[s].c0); }
 
-// Sensor s pressure in Pa.
-float pressure(uint8_t s) { return (float)y[s] * gain_pa[s] + offset_pa[s]; }
-
-// Filtered Q8 reading for pressure pa (clamped to the ADC range).
-int32_t q8_for_pressure(uint8_t s, float pa) {
-  float q = (pa - offset_pa[s]) / gain_pa[s];
-  if (q < 0.0f) return 0;
-  if (q > (float)FULL_SCALE_Q8) return FULL_SCALE_Q8;
-  return (int32_t)q;
+// Count for pressure pa (float, outside the tick).
+uint16_t count_for_pa(uint8_t s, float pa) {
+  float cpp, c0;
+  transfer(s, cpp, c0);
+  float c = c0 + cpp * pa;
+  return c <= 0.0f ? 0 : c >= (float)COUNT_MAX ? COUNT_MAX : (uint16_t)(c + 0.5f);
 }
 
-// ChannelFault bits of a sensor's reading.
-uint8_t rail_faults(uint8_t s) {
-  uint8_t f = 0;
-  if (low_count[s] >= cfg::SENSOR_PERSIST) f |= 1 << ChannelFault::SENSOR_LOW;
-  if (high_count[s] >= cfg::SENSOR_PERSIST) f |= 1 << ChannelFault::SENSOR_HIGH;
-  return f;
+// Count of a pressure in 32 Pa units on channel ch: c0 + p32 * k (k in Q16: integer and fraction parts).
+uint16_t count_for_p32(uint8_t ch, int16_t p32) {
+  uint32_t k = k32[ch];
+  int32_t whole = (int32_t)p32 * (uint16_t)(k >> 16);        // int16 x uint16: fits 32 bits
+  int32_t frac = ((int32_t)p32 * (uint16_t)k) >> 16;
+  if (whole > (1L << 30)) return COUNT_MAX;
+  if (whole < -(1L << 30)) return 0;
+  return clamp_count(tf[ch].c0 + whole + frac);  // |c0| stays far below 2^30 for settings in range
+}
+
+// Pressure in Pa Q8 of count c on sensor s: (c - c0) * gm * 2^-gs, saturated.
+int32_t pa_q8(uint8_t s, uint16_t c) {
+  const Transfer& t = tf[s];
+  int32_t d = (int32_t)c - t.c0;
+  bool neg = d < 0;
+  uint32_t mag = (uint32_t)(neg ? -d : d);
+  uint32_t p;
+  if (mag > 0xFFFF) {
+    p = (uint32_t)PA_Q8_MAX;  // beyond any sensor's range: saturate (only with extreme calibration)
+  } else {
+    p = (uint32_t)(uint16_t)mag * t.gm;
+    int8_t sh = t.gs;
+    for (; sh > 0 && p; --sh) p >>= 1;
+    for (; sh < 0 && p <= (uint32_t)PA_Q8_MAX; ++sh) p <<= 1;
+    if (p > (uint32_t)PA_Q8_MAX) p = (uint32_t)PA_Q8_MAX;
+  }
+  return neg ? -(int32_t)p : (int32_t)p;
+}
+
+// Sensor s pressure in Pa Q8.
+int32_t pressure_q8(uint8_t s) { return pa_q8(s, count(s)); }
+
+// Sensor s pressure in Pa (float).
+float pressure(uint8_t s) { return (float)pressure_q8(s) * (1.0f / 256.0f); }
+
+// Pascals per Q6 count of sensor s.
+float pa_per_count(uint8_t s) {
+  float cpp, c0;
+  transfer(s, cpp, c0);
+  return 1.0f / cpp;
 }
 
 // True when a supply sensor is configured and A4 is not a channel input.
-bool supply_fitted() { return cfg::CHANNELS <= 4 && settings::get(Setting::SUPPLY_FITTED) >= 0.5f; }
+bool supply_fitted() { return fitted; }
 
 // Potentiometer of channel ch as a duty 0..10000 (a few counts of dead band at each end).
 uint16_t pot_duty(uint8_t ch) {
   uint16_t raw = platform::adc_raw((uint8_t)(8 + ch));
   if (raw <= 8) return 0;
   if (raw >= 1015) return 10000;
-  return (uint16_t)(((uint32_t)(raw - 8) * 10000u) / (1015u - 8u));
+  // (raw - 8) * 10000 / 1007 as a multiply and a shift: 10000 * 4096 / 1007 = 40675.
+  return (uint16_t)(((uint32_t)(raw - 8) * 40675u + 2048u) >> 12);
 }
 
 }  // namespace sensors

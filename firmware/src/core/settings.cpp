@@ -9,9 +9,8 @@ namespace settings {
 
 using proto::SETTING_COUNT;
 
-static constexpr uint8_t PER_CH = 0x80;   // flag in slot_of: the setting has one slot per channel
-static uint8_t slot_of[SETTING_COUNT];   // first RAM slot of each setting, | PER_CH for per-channel settings
-
+// RAM layout: the per-channel settings (ids 0 .. PER_CHANNEL-1 in the schema) once per channel, then the global
+// ones. init() checks the generated table has that order; otherwise no slots are used (the tests catch it).
 static float values[MAX_SLOTS];
 static uint8_t n_slots;
 
@@ -19,35 +18,26 @@ static constexpr uint8_t HEADER = 4;
 static bool save_active;
 static uint16_t save_pos;
 static uint16_t save_crc;
-static uint32_t last_write_tick;
+static uint8_t last_write_tick;  // low byte of the tick of the last EEPROM write (spacing is a few ticks)
 static bool wrote_once;
 static uint16_t retry_pos;
 static uint8_t retries;
 
 // True when setting id exists once per channel.
-static bool is_per_channel(uint8_t id) { return slot_of[id] & PER_CH; }
+static bool is_per_channel(uint8_t id) { return id < PER_CHANNEL; }
 // First RAM slot of setting id.
-static uint8_t base(uint8_t id) { return (uint8_t)(slot_of[id] & ~PER_CH); }
+static uint8_t base(uint8_t id) {
+  return id < PER_CHANNEL ? (uint8_t)(id * cfg::CHANNELS) : (uint8_t)(PER_CHANNEL * cfg::CHANNELS + id - PER_CHANNEL);
+}
 
-// Fills the slot map and loads the defaults.
+// Checks the table order and loads the defaults.
 void init() {
-  uint8_t s = 0;
-  static_assert(MAX_SLOTS < PER_CH, "slot numbers must leave the PER_CH flag free");
+  n_slots = MAX_SLOTS;
   for (uint8_t id = 0; id < SETTING_COUNT; ++id) {
     proto::SettingInfo info;
     proto::setting_info(id, info);
-    slot_of[id] = (uint8_t)(s | (info.per_channel ? PER_CH : 0));
-    if (s + (info.per_channel ? cfg::CHANNELS : 1) > MAX_SLOTS) {  // schema grew past PER_CHANNEL/GLOBAL
-      n_slots = 0;
-      return;
-    }
-    if (info.per_channel) {
-      s = (uint8_t)(s + cfg::CHANNELS);
-    } else {
-      ++s;
-    }
+    if ((info.per_channel != 0) != is_per_channel(id)) n_slots = 0;  // schema order changed: see the tests
   }
-  n_slots = s;
   save_active = false;
   wrote_once = false;
   load_defaults();
@@ -184,7 +174,7 @@ bool save_step(uint32_t now_ticks, uint8_t* status) {
       ++save_pos;
       continue;
     }
-    if (wrote_once && (uint32_t)(now_ticks - last_write_tick) < WRITE_SPACING) return false;
+    if (wrote_once && (uint8_t)((uint8_t)now_ticks - last_write_tick) < WRITE_SPACING) return false;
     if (retry_pos == save_pos && retries >= 3) {  // the byte does not stick: give up
       save_active = false;
       *status = proto::Status::EEPROM_ERROR;
@@ -193,7 +183,7 @@ bool save_step(uint32_t now_ticks, uint8_t* status) {
     retries = retry_pos == save_pos ? (uint8_t)(retries + 1) : 1;
     retry_pos = save_pos;
     platform::storage_write((uint16_t)(EEPROM_BASE + save_pos), &want, 1);
-    last_write_tick = now_ticks;
+    last_write_tick = (uint8_t)now_ticks;
     wrote_once = true;
     return false;  // checked again on the next pass; a byte that does not stick is caught by the retry limit
   }

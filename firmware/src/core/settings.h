@@ -13,12 +13,11 @@ constexpr uint16_t EEPROM_BASE = 0;
 // Ticks between two EEPROM byte writes (an ATmega2560 EEPROM write takes 3.4 ms; waiting 4 ms never blocks).
 constexpr uint8_t WRITE_SPACING = 4;
 
-// RAM slots: the schema has PER_CHANNEL per-channel and GLOBAL global settings (checked by init() and the tests;
-// raise them when the schema grows).
-constexpr uint8_t PER_CHANNEL = 12;
-constexpr uint8_t GLOBAL = 17;
+// RAM slots: the schema's per-channel settings once per channel, the global ones once (counts generated).
+constexpr uint8_t PER_CHANNEL = proto::SETTING_PER_CHANNEL_COUNT;
+constexpr uint8_t GLOBAL = proto::SETTING_GLOBAL_COUNT;
 constexpr uint8_t MAX_SLOTS = PER_CHANNEL * cfg::CHANNELS + GLOBAL;
-// Number of RAM slots in use (0 when the schema outgrew MAX_SLOTS: a build error caught by the tests).
+// Number of RAM slots in use (MAX_SLOTS; 0 when the schema's per-channel settings are not ids 0..PER_CHANNEL-1).
 uint8_t slots();
 
 // Fills the slot map and loads the defaults (no storage access).

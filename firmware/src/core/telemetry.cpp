@@ -51,12 +51,10 @@ void tick() {
 // Payload length of a telemetry frame.
 uint8_t payload_size() { return (uint8_t)(TELEMETRY_LEN + cfg::CHANNELS * TELEMETRY_CHANNEL_LEN); }
 
-// Pascals as the wire's i16 at 32 Pa per LSB, saturated.
-static int16_t pa32(float pa) {
-  float q = pa / 32.0f;
-  if (q > 32767.0f) return 32767;
-  if (q < -32768.0f) return -32768;
-  return (int16_t)(q >= 0.0f ? q + 0.5f : q - 0.5f);
+// Pa Q8 as the wire's i16 at 32 Pa per LSB, rounded and saturated (integer: telemetry runs up to 1 kHz).
+static int16_t pa32(int32_t q8) {
+  int32_t q = (q8 + 4096) >> 13;
+  return (int16_t)(q > 32767 ? 32767 : q < -32768 ? -32768 : q);
 }
 
 // Builds the telemetry payload.
@@ -72,11 +70,11 @@ uint8_t build(uint8_t* out) {
   if (safety::latched()) flags |= 1 << Flag::FAULT_LATCHED;
   m.flags = flags;
   m.faults = safety::faults();
-  m.supply = fitted ? pa32(sensors::pressure(sensors::SUPPLY)) : 0;
+  m.supply = fitted ? pa32(sensors::pressure_q8(sensors::SUPPLY)) : 0;
   m.rx_errors = link::rx_errors();
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
-    m.ch[c].pressure = pa32(channel::pressure(c));
-    m.ch[c].setpoint = pa32(channel::setpoint(c));
+    m.ch[c].pressure = pa32(sensors::pressure_q8(c));
+    m.ch[c].setpoint = pa32(channel::setpoint_q8(c));
     m.ch[c].duty = channel::duty(c);
     m.ch[c].mode_fault = (uint8_t)((channel::mode(c) << 5) | (safety::channel_faults(c) & 0x1F));
   }
@@ -89,8 +87,8 @@ void poll() {
   due = false;
   uint8_t payload[MAX_PAYLOAD];
   uint8_t n = build(payload);
-  if (platform::uart_tx_free() < (uint16_t)(link::wire_size(n) + link::REPLY_RESERVE)) {
-    link::bump(link::counters.tx_dropped);  // keep room for command replies; never wait
+  if (platform::uart_tx_free() < (uint16_t)(link::wire_size(n) + link::wire_size(ACK_LEN))) {
+    link::bump(link::counters.tx_dropped);  // keep room for an ACK; never wait (commands wait for REPLY_RESERVE)
   } else {
     link::send(MSG_TELEMETRY, payload, n);
   }

@@ -1,5 +1,8 @@
 #include "trajectory.h"
 
+#include "recip.h"
+#include "sensors.h"
+
 namespace trajectory {
 
 using proto::Status::OK;
@@ -9,19 +12,10 @@ struct Point {
   int16_t p;       // pressure / PA_PER_LSB
 };
 
-struct Play {
-  uint32_t loop_start;  // tick the current loop started
-  uint32_t seg_t0;      // ms from loop start to the start of segment `seg`
-  int32_t seg_p0;       // Pa at the start of segment `seg`
-  uint16_t loops;       // 0 = forever
-  uint16_t loop_no;     // loops completed
-  uint8_t seg;          // index of the point being approached
-  bool done;
-};
+constexpr uint8_t DONE = 1, FOREVER = 2;
 
 static Point points[cfg::CHANNELS][POINTS];
 static uint8_t n[cfg::CHANNELS];
-static Play play[cfg::CHANNELS];
 
 // Absolute time (ms from start) of channel ch's last point.
 static uint32_t last_time(uint8_t ch) {
@@ -30,16 +24,13 @@ static uint32_t last_time(uint8_t ch) {
   return t;
 }
 
-// Forgets every channel's points and stops playback.
+// Forgets every channel's points.
 void reset_all() {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) clear(c);
 }
 
 // Forgets channel ch's points.
-void clear(uint8_t ch) {
-  n[ch] = 0;
-  play[ch].done = true;
-}
+void clear(uint8_t ch) { n[ch] = 0; }
 
 // Number of points loaded on channel ch.
 uint8_t count(uint8_t ch) { return n[ch]; }
@@ -67,52 +58,68 @@ uint8_t set_point(uint8_t ch, uint8_t index, uint32_t time_ms, int32_t pressure_
 // True when channel ch's profile can be started.
 bool startable(uint8_t ch) { return n[ch] > 0 && last_time(ch) > 0; }
 
+// Pressure of channel ch's last point in Pa.
+int32_t last_pa(uint8_t ch) { return n[ch] ? (int32_t)points[ch][n[ch] - 1].p * PA_PER_LSB : 0; }
+
+// Count of point i of channel ch.
+static uint16_t point_count(uint8_t ch, uint8_t i) { return sensors::count_for_p32(ch, points[ch][i].p); }
+
+// Increment per tick (Q6 counts << 16) from c0 to c1 over dt ticks: |c1 - c0| * 2^16 / dt without a division
+// (never above the exact slope, so the ramp never overshoots c1; dt <= 1: the segment ends before it is added).
+static int32_t increment(uint16_t c0, uint16_t c1, uint16_t dt) {
+  if (dt <= 1 || c0 == c1) return 0;
+  bool down = c1 < c0;
+  uint32_t q = recip::scaled(down ? (uint16_t)(c0 - c1) : (uint16_t)(c1 - c0), dt);  // < 2^31 for dt >= 2
+  return down ? -(int32_t)q : (int32_t)q;
+}
+
+// Enters segment seg (from count c0, el ticks already into it).
+static void enter(Play& p, uint8_t ch, uint8_t seg, uint16_t c0, uint16_t el, uint32_t& sp) {
+  p.seg = seg;
+  p.elapsed = el;
+  p.inc = increment(c0, point_count(ch, seg), points[ch][seg].dt_ms);
+  sp = (uint32_t)c0 << 16;
+  if (el) sp += (uint32_t)p.inc;
+}
+
 // Starts channel ch's profile.
-void start(uint8_t ch, uint32_t now, float start_pa, uint16_t loops) {
-  Play& s = play[ch];
-  s.loop_start = now;
-  s.seg_t0 = 0;
-  s.seg_p0 = (int32_t)start_pa;
-  s.loops = loops;
-  s.loop_no = 0;
-  s.seg = 0;
-  s.done = false;
+void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp) {
+  p.flags = loops == 0 ? FOREVER : 0;
+  p.loops_left = loops == 0 ? 0 : (uint16_t)(loops - 1);
+  enter(p, ch, 0, start_c, 0, sp);  // dt 0 (point 0 at time 0) is passed on the first advance
 }
 
-// Pressure of point i of channel ch in Pa.
-static int32_t pa(uint8_t ch, uint8_t i) { return (int32_t)points[ch][i].p * PA_PER_LSB; }
-
-// Setpoint of channel ch at tick now.
-float evaluate(uint8_t ch, uint32_t now) {
-  Play& s = play[ch];
-  uint8_t last = (uint8_t)(n[ch] - 1);
-  if (s.done || n[ch] == 0) return n[ch] ? (float)pa(ch, last) : 0.0f;
-  uint32_t t = now - s.loop_start;
-  for (;;) {
-    while (s.seg < n[ch] && t >= s.seg_t0 + points[ch][s.seg].dt_ms) {
-      s.seg_t0 += points[ch][s.seg].dt_ms;
-      s.seg_p0 = pa(ch, s.seg);
-      ++s.seg;
-    }
-    if (s.seg < n[ch]) break;
-    ++s.loop_no;
-    if (s.loops != 0 && s.loop_no >= s.loops) {
-      s.done = true;
-      return (float)pa(ch, last);
-    }
-    // Next loop starts exactly one profile duration after the previous one: no drift.
-    s.loop_start += s.seg_t0;
-    t -= s.seg_t0;
-    s.seg_t0 = 0;
-    s.seg = 0;
+// Advances one tick: adds the increment inside a segment; at its end moves on (loops restart exactly one profile
+// duration later: no drift) and starts the next segment from the exact count of the point just reached.
+void advance(Play& p, uint8_t ch, uint32_t& sp) {
+  if (p.flags & DONE) return;
+  const Point* pts = points[ch];
+  uint16_t el = (uint16_t)(p.elapsed + 1);
+  uint8_t seg = p.seg;
+  if (el < pts[seg].dt_ms) {
+    p.elapsed = el;
+    sp += (uint32_t)p.inc;
+    return;
   }
-  const Point& b = points[ch][s.seg];
-  int32_t dp = pa(ch, s.seg) - s.seg_p0;
-  int32_t dt = (int32_t)(t - s.seg_t0);
-  return (float)s.seg_p0 + (float)dp * (float)dt / (float)b.dt_ms;
+  uint8_t from;
+  do {  // at most twice: only point 0 may have dt 0
+    el = (uint16_t)(el - pts[seg].dt_ms);
+    from = seg;
+    if (++seg >= n[ch]) {
+      if (!(p.flags & FOREVER)) {
+        if (p.loops_left == 0) {
+          p.flags |= DONE;
+          p.seg = from;
+          p.inc = 0;
+          sp = (uint32_t)point_count(ch, from) << 16;
+          return;
+        }
+        --p.loops_left;
+      }
+      seg = 0;
+    }
+  } while (el >= pts[seg].dt_ms);
+  enter(p, ch, seg, point_count(ch, from), el, sp);
 }
-
-// True when channel ch finished its last loop.
-bool finished(uint8_t ch) { return play[ch].done; }
 
 }  // namespace trajectory

@@ -1,5 +1,8 @@
 // On-board piecewise-linear setpoint profiles: up to TRAJECTORY_POINTS points per channel, loops, hold at the end.
-// Points are stored compactly (time delta in ms as u16, pressure in 32 Pa units as i16) to fit the RAM budget.
+// Points are stored compactly (time delta in ms as u16, pressure in 32 Pa units as i16: 4 B a point).
+// Playback runs in the 1 kHz tick in the sensor's count domain: when a segment is entered its end point is
+// converted to counts and its slope to a Q16 increment per tick (a table reciprocal, no division); every other
+// tick only adds the increment. The playback state (Play) lives in the channel's state.
 #pragma once
 #include <stdint.h>
 
@@ -13,7 +16,16 @@ constexpr int32_t PA_PER_LSB = 32;
 constexpr int32_t P_MIN = -32768L * PA_PER_LSB;
 constexpr int32_t P_MAX = 32767L * PA_PER_LSB;
 
-// Forgets every channel's points and stops playback.
+// Playback of one channel's profile.
+struct Play {
+  int32_t inc;          // setpoint change per tick, Q6 counts << 16
+  uint16_t elapsed;     // ticks into segment `seg`
+  uint16_t loops_left;  // loops still to play after this one (forever: unused)
+  uint8_t seg;          // index of the point being approached (the last point once done)
+  uint8_t flags;        // DONE, FOREVER
+};
+
+// Forgets every channel's points.
 void reset_all();
 // Forgets channel ch's points.
 void clear(uint8_t ch);
@@ -24,11 +36,14 @@ uint8_t count(uint8_t ch);
 uint8_t set_point(uint8_t ch, uint8_t index, uint32_t time_ms, int32_t pressure_pa);
 // True when channel ch's profile can be started (at least one point and a duration > 0).
 bool startable(uint8_t ch);
-// Starts channel ch's profile at tick now, from pressure start_pa, repeating loops times (0 = forever).
-void start(uint8_t ch, uint32_t now, float start_pa, uint16_t loops);
-// Setpoint of channel ch at tick now (Pa); advances the segment and loop state.
-float evaluate(uint8_t ch, uint32_t now);
-// True when channel ch finished its last loop and holds the last point.
-bool finished(uint8_t ch);
+// Starts channel ch's profile from count start_c, repeating loops times (0 = forever); sp (Q6 counts << 16)
+// is set to the start; the first advance() after it is 1 ms into the profile.
+void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp);
+// Advances the profile by one tick and updates the setpoint sp (once per tick while playing).
+void advance(Play& p, uint8_t ch, uint32_t& sp);
+// True when the profile finished its last loop and holds the last point.
+inline bool finished(const Play& p) { return p.flags & 1; }
+// Pressure of channel ch's last point in Pa (what a finished profile holds).
+int32_t last_pa(uint8_t ch);
 
 }  // namespace trajectory

@@ -716,6 +716,8 @@ inline bool decode(const uint8_t* in, uint8_t len, StatusMsg& m, uint8_t channel
 
 constexpr uint8_t SETTINGS_VERSION = 1;
 constexpr uint8_t SETTING_COUNT = 29;
+constexpr uint8_t SETTING_PER_CHANNEL_COUNT = 12;
+constexpr uint8_t SETTING_GLOBAL_COUNT = 17;
 namespace Setting {
 constexpr uint8_t SENSOR_ZERO = 0;
 constexpr uint8_t SENSOR_SLOPE = 1;

@@ -1,7 +1,9 @@
 """Firmware budgets and link figures: flash and static RAM of the AVR build against 32 KB / 2 KB, frame-parser
 fuzz throughput over >= 10^6 random and mutated frames (and that no unverified frame was acted on), and the
-telemetry frame size on the wire at 4 channels with the resulting maximum frame rate at 250000 Bd.
-Tick cycles and the measured lossless telemetry rate come from the emulator's bench module."""
+telemetry frame size on the wire at 4 channels with the resulting maximum frame rate at 250000 Bd, and the
+control-tick cycles of the AVR build in simavr (GPIOR0 marker) in two states: 4 channels in PID tracking a
+setpoint with telemetry at 500 Hz, and 4 channels playing 64-point trajectories (segment changes on the same tick)
+with telemetry at 500 Hz. The lossless telemetry rate comes from the emulator's bench module."""
 from __future__ import annotations
 
 import json
@@ -21,6 +23,8 @@ FLASH_BUDGET = 32 * 1024
 RAM_BUDGET = 2 * 1024
 FUZZ_FRAMES = 1_000_000
 BAUD = 250_000
+TICK_PERIOD = 16_000          # cycles of the 1 kHz tick at 16 MHz
+TICK_BUDGET = TICK_PERIOD // 4
 
 
 # Sources of the native test program: the portable core plus firmware/test.
@@ -93,6 +97,40 @@ def case_notes(binary: Path, case: str) -> dict[str, float]:
     return {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", r.stdout)}
 
 
+# Mean and worst control-tick cycles over `seconds` of emulated time (simavr's GPIOR0 instrument).
+def _tick_window(emu, seconds: float) -> tuple[float, int]:
+    s0 = emu.stats()
+    emu.wait_emulated(seconds)
+    s1 = emu.stats()
+    ticks = s1.ticks - s0.ticks
+    mean = (s1.tick_mean_cycles * s1.ticks - s0.tick_mean_cycles * s0.ticks) / ticks
+    return mean, s1.tick_max_cycles
+
+
+# Tick cycles of the AVR build with the plant: PID on 4 channels, then trajectories on 4 channels, telemetry 500 Hz.
+def tick_cycles(seconds: float = 3.0) -> dict[str, tuple[float, int]]:
+    import numpy as np
+
+    from ..client import Device
+    from ..emulator import Emulator
+    out = {}
+    with Emulator(backend="avr", speed="max", step_us=1000.0) as emu:
+        with Device.open(emu.port, timeout=30) as dev:
+            dev.clear_faults()
+            dev.set_pressure("all", 30e3)
+            dev.set_telemetry_rate(500)
+            emu.wait_emulated(1.0)
+            out["pid"] = _tick_window(emu, seconds)    # worst: since boot (the instrument keeps one maximum)
+            t = np.linspace(0.0, 1.0, 64)
+            for ch in range(1, 5):
+                dev.load_trajectory(ch, t, 20e3 + 15e3 * np.sin(2 * np.pi * t))
+            dev.start_trajectory([1, 2, 3, 4], loops=0)
+            emu.wait_emulated(0.5)
+            out["trajectory"] = _tick_window(emu, seconds)
+            out["status_tick_max"] = (float(dev.status().tick_max), 0)
+    return out
+
+
 def run() -> list[Figure]:
     figs = []
     sizes = avr_sizes(build_firmware())
@@ -119,4 +157,18 @@ def run() -> list[Figure]:
                        note=f"payload {notes['payload_B']:.0f} B + seq, id, CRC, COBS byte, delimiter"))
     figs.append(Figure("max telemetry rate at 250000 Bd (8N1)", round(rate, 1), "frames/s", ">= 500", rate >= 500,
                        note="line-rate bound; the emulator bench measures the lossless rate"))
+    from ..emulator.backends import simavr_available
+    if simavr_available():
+        tc = tick_cycles()
+        for key, label in (("pid", "4 ch PID tracking 30 kPa + telemetry 500 Hz"),
+                           ("trajectory", "4 ch 64-point trajectories + telemetry 500 Hz")):
+            mean, worst = tc[key]
+            figs.append(Figure(f"control tick mean, {label}", round(mean), "cycles", f"<= {TICK_BUDGET}",
+                               mean <= TICK_BUDGET, note=f"{100 * mean / TICK_PERIOD:.1f} % of the 16000-cycle tick; "
+                               "simavr GPIOR0 marker, sensors -> control -> valve PWM every channel every 1 ms"))
+            figs.append(Figure(f"control tick worst, {label}", worst, "cycles", f"<= {TICK_BUDGET}",
+                               worst <= TICK_BUDGET, note=f"{100 * worst / TICK_PERIOD:.1f} % of the tick"))
+        figs.append(Figure("STATUS tick_max after both states", int(tc["status_tick_max"][0]), "cycles",
+                           f"<= {TICK_BUDGET}", tc["status_tick_max"][0] <= TICK_BUDGET,
+                           note="the firmware's own TCNT1 measurement (includes boot and set-up ticks)"))
     return figs

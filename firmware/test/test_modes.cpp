@@ -2,6 +2,9 @@
 #include <math.h>
 
 #include <algorithm>
+#include <vector>
+
+#include "app.h"
 
 #include "channel.h"
 #include "check.h"
@@ -273,6 +276,52 @@ TEST(trajectory_timing_and_loops) {
   CHECK(channel::mode(0) == Mode::TRAJECTORY && !channel::playing(0));
   CHECK(fabs(channel::setpoint(0) - 50000.0f) <= 16.0f);  // points are stored in 32 Pa steps
   note("trajectory_worst_setpoint_error_Pa", worst);
+}
+
+// Plays a 5 ms-segment profile on channel 0 for 30 ticks; ticks first_skip..last_skip run without the main loop
+// (no prepare()); returns the setpoints and whether the next segment was prepared just before tick 10.
+static std::vector<float> play_short_segments(int first_skip, int last_skip, bool& ready_before_10) {
+  sim::reset(true);
+  sim::boot();
+  const uint32_t t[] = {0, 5, 10, 15, 20};
+  const int32_t p[] = {0, 50000, 100000, 20000, 60000};
+  CHECK(host::command(MSG_TRAJECTORY_CLEAR, {0}) == Status::OK);
+  for (uint8_t i = 0; i < 5; ++i)
+    CHECK(host::command(MSG_TRAJECTORY_POINT, payload(TrajectoryPointMsg{0, i, t[i], p[i]})) == Status::OK);
+  CHECK(host::command(MSG_TRAJECTORY_START, payload(TrajectoryStartMsg{0x01, 1})) == Status::OK);
+  std::vector<float> sp;
+  for (int k = 1; k <= 30; ++k) {
+    if (k == 10) ready_before_10 = channel::next_segment_ready(0);
+    if (k >= first_skip && k <= last_skip) {
+      ++sim::now_ticks;
+      app::tick();  // the main loop does not run: nothing prepares the next segment
+    } else {
+      sim::step();
+    }
+    sp.push_back(channel::setpoint(0));
+  }
+  return sp;
+}
+
+TEST(trajectory_boundary_prepared_outside_tick) {
+  bool ready = false;
+  std::vector<float> ref = play_short_segments(0, -1, ready);
+  CHECK(ready);  // normally the main loop prepared the segment that starts at tick 10
+  // Unprepared at the boundary: the tick holds the end point, the main loop prepares it, the next tick swaps it in.
+  std::vector<float> held = play_short_segments(5, 9, ready);
+  CHECK(!ready);
+  // Unprepared for two ticks: the second converts the segment itself (slow path).
+  std::vector<float> slow = play_short_segments(5, 11, ready);
+  CHECK(!ready);
+  float worst_held = 0, worst_slow = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    worst_held = std::max(worst_held, fabsf(held[i] - ref[i]));
+    worst_slow = std::max(worst_slow, fabsf(slow[i] - ref[i]));
+  }
+  // The hold sits exactly on the boundary point and the timing is kept: the profiles are identical.
+  CHECK_MSG(worst_held == 0.0f && worst_slow == 0.0f, "held %f slow %f", worst_held, worst_slow);
+  CHECK_MSG(fabsf(ref[9] - 100000.0f) <= 32.0f && fabsf(ref[12] - 52000.0f) <= 64.0f, "%f %f", ref[9], ref[12]);
+  CHECK(fabsf(ref[29] - 60000.0f) <= 32.0f);
 }
 
 TEST(trajectory_rules) {

@@ -21,7 +21,7 @@ GROUPS = {
               "mode_bangbang_exhaust_holds", "mode_pid_step", "mode_pid_exhaust_valve", "pid_rate_limit",
               "pid_feed_forward_and_derivative", "pid_fixed_point_saturates"],
     "anti_windup": ["pid_anti_windup"],
-    "trajectory": ["trajectory_timing_and_loops", "trajectory_rules", "recip_matches_division"],
+    "trajectory": ["trajectory_timing_and_loops", "trajectory_boundary_prepared_outside_tick", "trajectory_rules", "recip_matches_division"],
     "retransmit": ["retransmitted_start_is_not_run_twice", "retransmitted_save_is_acked_once_and_not_saved_again",
                    "retransmitted_refusal_and_queries"],
     "valve_pump": ["valve_min_pulse", "valve_fast_on_ticks_matches_division", "valve_hit_and_hold", "pump_on_demand_idle_timeout", "pump_supply_hysteresis"],

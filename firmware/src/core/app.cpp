@@ -97,7 +97,7 @@ __attribute__((noinline)) void tick() {
   if (cycles > worst_tick) worst_tick = cycles;
 }
 
-// Main-loop work: EEPROM progress, received frames, telemetry.
+// Main-loop work: EEPROM progress, received frames, telemetry, the trajectories' next segments.
 void poll() {
   uint8_t st;
   if (settings::save_step(systick::ticks(), &st)) commands::deferred_done(st);
@@ -108,6 +108,7 @@ void poll() {
     if (parser.feed(byte)) commands::dispatch(parser.frame());
   }
   telemetry::poll();
+  channel::prepare();  // after the commands: a trajectory started just now is prepared before the next tick
 }
 
 }  // namespace app

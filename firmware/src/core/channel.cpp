@@ -147,6 +147,16 @@ void start_trajectory(uint8_t ch, uint16_t loops) {
 // True while channel ch plays a trajectory that has not finished.
 bool playing(uint8_t ch) { return st[ch].mode == Mode::TRAJECTORY && !trajectory::finished(st[ch].u.play); }
 
+// Main loop: prepares every playing trajectory's next segment.
+void prepare() {
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
+    if (st[c].mode == Mode::TRAJECTORY) trajectory::prepare(st[c].u.play, c);
+  }
+}
+
+// True when channel ch's trajectory has its next segment prepared.
+bool next_segment_ready(uint8_t ch) { return st[ch].mode == Mode::TRAJECTORY && trajectory::prepared(st[ch].u.play); }
+
 // Forces VENT.
 void force_vent(uint8_t ch) { set_mode(ch, Mode::VENT); }
 

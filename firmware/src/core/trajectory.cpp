@@ -12,7 +12,7 @@ struct Point {
   int16_t p;       // pressure / PA_PER_LSB
 };
 
-constexpr uint8_t DONE = 1, FOREVER = 2;
+constexpr uint8_t DONE = 1, FOREVER = 2, READY = 4, HELD = 8;
 
 static Point points[cfg::CHANNELS][POINTS];
 static uint8_t n[cfg::CHANNELS];
@@ -73,53 +73,95 @@ static int32_t increment(uint16_t c0, uint16_t c1, uint16_t dt) {
   return down ? -(int32_t)q : (int32_t)q;
 }
 
-// Enters segment seg (from count c0, el ticks already into it).
-static void enter(Play& p, uint8_t ch, uint8_t seg, uint16_t c0, uint16_t el, uint32_t& sp) {
+// Enters segment seg from count c0 (point `from`), el ticks already into it; end = count of point seg.
+static void enter(Play& p, uint8_t seg, uint16_t c0, uint16_t end, int32_t inc, uint16_t el, uint32_t& sp) {
   p.seg = seg;
   p.elapsed = el;
-  p.inc = increment(c0, point_count(ch, seg), points[ch][seg].dt_ms);
+  p.end_c = end;
+  p.inc = inc;
+  p.flags &= (uint8_t)~(READY | HELD);
   sp = (uint32_t)c0 << 16;
-  if (el) sp += (uint32_t)p.inc;
+  for (; el; --el) sp += (uint32_t)inc;  // el is 0, or 1 after a held boundary (never reaches the end: el < dt)
 }
 
 // Starts channel ch's profile.
 void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp) {
   p.flags = loops == 0 ? FOREVER : 0;
   p.loops_left = loops == 0 ? 0 : (uint16_t)(loops - 1);
-  enter(p, ch, 0, start_c, 0, sp);  // dt 0 (point 0 at time 0) is passed on the first advance
+  uint16_t end = point_count(ch, 0);
+  enter(p, 0, start_c, end, increment(start_c, end, points[ch][0].dt_ms), 0, sp);  // dt 0: passed on the first advance
+}
+
+// Segment that follows the end of segment seg with el ticks left over: its index (seg) and start point (from);
+// false when the profile ends there. loops_left is updated in `loops`.
+static bool next_segment(const Play& p, uint8_t ch, uint8_t& seg, uint8_t& from, uint16_t& el, uint16_t& loops) {
+  const Point* pts = points[ch];
+  do {  // at most twice, or a few times after a held boundary: only point 0 may have dt 0
+    el = (uint16_t)(el - pts[seg].dt_ms);
+    from = seg;
+    if (++seg >= n[ch]) {
+      if (!(p.flags & FOREVER)) {
+        if (loops == 0) return false;
+        --loops;
+      }
+      seg = 0;
+    }
+  } while (el >= pts[seg].dt_ms);
+  return true;
+}
+
+// Count of point i, known without a conversion when it is the current segment's end.
+static uint16_t count_of(const Play& p, uint8_t ch, uint8_t i) { return i == p.seg ? p.end_c : point_count(ch, i); }
+
+// Main loop: prepares the segment after the current one.
+void prepare(Play& p, uint8_t ch) {
+  if (p.flags & (DONE | READY)) return;
+  uint8_t seg = p.seg, from;
+  uint16_t el = points[ch][seg].dt_ms, loops = p.loops_left;  // the boundary tick: no tick left over
+  if (!next_segment(p, ch, seg, from, el, loops)) return;     // the profile ends there: nothing to convert
+  p.next_seg = seg;
+  p.next_from = from;
+  p.next_from_c = count_of(p, ch, from);
+  p.next_end_c = point_count(ch, seg);
+  p.next_inc = increment(p.next_from_c, p.next_end_c, points[ch][seg].dt_ms);
+  p.flags |= READY;
 }
 
 // Advances one tick: adds the increment inside a segment; at its end moves on (loops restart exactly one profile
-// duration later: no drift) and starts the next segment from the exact count of the point just reached.
+// duration later: no drift) and starts the next segment from the exact count of the point just reached, with the
+// values prepare() converted in the main loop (held for one tick when they are not ready yet).
 void advance(Play& p, uint8_t ch, uint32_t& sp) {
   if (p.flags & DONE) return;
   const Point* pts = points[ch];
   uint16_t el = (uint16_t)(p.elapsed + 1);
-  uint8_t seg = p.seg;
+  uint8_t seg = p.seg, from;
   if (el < pts[seg].dt_ms) {
     p.elapsed = el;
     sp += (uint32_t)p.inc;
     return;
   }
-  uint8_t from;
-  do {  // at most twice: only point 0 may have dt 0
-    el = (uint16_t)(el - pts[seg].dt_ms);
-    from = seg;
-    if (++seg >= n[ch]) {
-      if (!(p.flags & FOREVER)) {
-        if (p.loops_left == 0) {
-          p.flags |= DONE;
-          p.seg = from;
-          p.inc = 0;
-          sp = (uint32_t)point_count(ch, from) << 16;
-          return;
-        }
-        --p.loops_left;
-      }
-      seg = 0;
-    }
-  } while (el >= pts[seg].dt_ms);
-  enter(p, ch, seg, point_count(ch, from), el, sp);
+  uint16_t loops = p.loops_left;
+  if (!next_segment(p, ch, seg, from, el, loops)) {
+    p.flags |= DONE;
+    p.inc = 0;
+    sp = (uint32_t)count_of(p, ch, from) << 16;
+    p.seg = from;
+    return;
+  }
+  bool ready = (p.flags & READY) && p.next_seg == seg && p.next_from == from;
+  if (!ready && !(p.flags & HELD)) {  // not prepared yet: hold the end point; the boundary is taken next tick
+    p.flags |= HELD;
+    p.elapsed = (uint16_t)(p.elapsed + 1);
+    sp = (uint32_t)p.end_c << 16;
+    return;
+  }
+  p.loops_left = loops;
+  if (ready) {
+    enter(p, seg, p.next_from_c, p.next_end_c, p.next_inc, el, sp);
+  } else {  // slow path: the main loop has not run for two ticks
+    uint16_t c0 = count_of(p, ch, from), end = point_count(ch, seg);
+    enter(p, seg, c0, end, increment(c0, end, pts[seg].dt_ms), el, sp);
+  }
 }
 
 }  // namespace trajectory

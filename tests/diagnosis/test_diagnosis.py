@@ -30,7 +30,7 @@ def test_coil_sequence_duty_and_phase():
 def cases(tmp_path_factory):
     require_tool("gcc", "gcc")
     out = {}
-    for label, seed in (("none", 1), ("sensor_offset_gain", 3)):
+    for label, seed in (("none", 1), ("sensor_offset_gain", 3), ("leak", 5)):
         out[label] = write_case(draw_case(label, seed), tmp_path_factory.mktemp(label))
     return out
 
@@ -67,3 +67,31 @@ def test_cli_report_and_errors(cases, tmp_path):
     assert (tmp_path / "rep" / "report.md").exists() and (tmp_path / "rep" / "measured_vs_simulated.png").exists()
     r = subprocess.run(exe + ["diagnose", str(tmp_path / "missing.csv")], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.startswith("softgrip: error:") and "Traceback" not in r.stderr
+
+
+def test_leak_is_named_on_its_channel(cases):
+    fit, hold = cases["leak"]
+    case = draw_case("leak", 5)
+    ch = next(c for _, c, _ in case.effects)
+    d = diagnose([fit], holdout=[hold])
+    assert d.effects and d.effects[0] == "leak", d.summary
+    g = d.chosen.values[0]["conductance"]
+    assert int(np.argmax(g)) == ch, d.summary
+    assert d.chosen.hold_rms < 0.5 * d.baseline.hold_rms
+
+
+def test_model_error_terms(cases):
+    from softgrip.diagnosis.dataset import Dataset, _rest_rows
+    from softgrip.diagnosis.logdata import load
+    from softgrip.plant import PlantConfig
+    fit, hold = cases["none"]
+    ds = Dataset([load(fit)], [load(hold)], PlantConfig())
+    e = ds.entries[0]
+    assert all(np.isfinite(v).all() for v in e.var.values())
+    rest = _rest_rows(e.log)[:, 0] & (e.log.time > 2.0)
+    assert np.sqrt(np.median(e.var["pressure"][rest, 0])) < 0.1 * ds.floor["pressure"]   # nothing moves at rest
+    # the Richardson correction brings the replay closer to one at an 8x finer sub-step
+    h = e.sim.substep
+    coarse, fine = e.sim.run()["reading"][:, 0], e.sim.run(substep=h / 8)["reading"][:, 0]
+    corrected = coarse + e.corr["reading"][:, 0]
+    assert np.sqrt(np.mean((corrected - fine) ** 2)) < 0.5 * np.sqrt(np.mean((coarse - fine) ** 2))

@@ -22,6 +22,11 @@ def _modules(only: list[str] | None):
     return [n for n in names if not only or n in only]
 
 
+def _plain(o):
+    # numpy scalars (bool_, float64, int64) that a module left in a Figure.
+    return o.item() if hasattr(o, "item") else str(o)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="softgrip.bench", description=__doc__)
     ap.add_argument("parts", nargs="*", help="only these parts (default: all)")
@@ -47,7 +52,8 @@ def main(argv=None) -> int:
         print(f"{part:<10} {f.name:<{w}} {f.value:>14.6g} {f.unit:<10} {f.target:<16} {ok:<4} {extra}")
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"figures": [{"part": p, **f.as_dict()} for p, f in rows], "failed": failed}, indent=2))
+    out.write_text(json.dumps({"figures": [{"part": p, **f.as_dict()} for p, f in rows], "failed": failed}, indent=2,
+                              default=_plain))
     print(f"wrote {out}")
     for msg in failed:
         print(f"bench: part failed: {msg}", file=sys.stderr)

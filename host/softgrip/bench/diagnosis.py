@@ -2,7 +2,10 @@
 
 Prints (does not assert): top-1 attribution on single effects, "no significant gap" on no-effect cases,
 "unexplained"/low confidence on out-of-library cases, median held-out shrink with the correct effect,
-a confusion matrix, and the time to diagnose a 10-minute four-channel 200 Hz log."""
+a confusion matrix, and the time to diagnose a 10-minute four-channel 200 Hz log.
+
+The benchmark's cases are case_list(seed=BENCH_SEED). The diagnosis was developed on other seeds only
+(case_list(1, 4, 1, 2, seed=20000) and case_list(2, 4, 1, 2, seed=30000)), never on these."""
 from __future__ import annotations
 
 import os
@@ -19,10 +22,11 @@ CASES_SINGLE = 3       # per in-library effect
 CASES_NONE = 10
 CASES_OUT = 3          # per out-of-library effect
 CASES_TWO = 6
+BENCH_SEED = 100
 
 
 # The benchmark's case labels with their seeds.
-def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO, seed=100):
+def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO, seed=BENCH_SEED):
     from ..diagnosis.synth.cases import IN_LIBRARY, OUT_OF_LIBRARY
     rng = np.random.default_rng(seed)
     labels = [e for e in IN_LIBRARY for _ in range(single)] + ["none"] * none
@@ -68,14 +72,14 @@ def score(results: list[dict]) -> list[Figure]:
     med = float(np.median(shr)) if shr else np.nan
     print_confusion(results)
     return [
-        Figure("diagnosis cases", len(results), "cases", ">= 60", len(results) >= 60),
-        Figure("diagnosis top-1 attribution, single effects", 100 * top1, "%", ">= 90", top1 >= 0.9,
+        Figure("diagnosis cases", len(results), "cases", ">= 60", bool(len(results) >= 60)),
+        Figure("diagnosis top-1 attribution, single effects", 100 * top1, "%", ">= 90", bool(top1 >= 0.9),
                note=f"{len(single)} cases"),
-        Figure("diagnosis 'no significant gap' on no-effect cases", 100 * nogap, "%", ">= 90", nogap >= 0.9,
+        Figure("diagnosis 'no significant gap' on no-effect cases", 100 * nogap, "%", ">= 90", bool(nogap >= 0.9),
                note=f"{len(none)} cases"),
-        Figure("diagnosis unexplained/low confidence on out-of-library", 100 * honest, "%", ">= 80", honest >= 0.8,
+        Figure("diagnosis unexplained/low confidence on out-of-library", 100 * honest, "%", ">= 80", bool(honest >= 0.8),
                note=f"{len(out)} cases"),
-        Figure("diagnosis median held-out RMS shrink, correct effect", 100 * med, "%", ">= 70", med >= 0.7),
+        Figure("diagnosis median held-out RMS shrink, correct effect", 100 * med, "%", ">= 70", bool(med >= 0.7)),
         Figure("diagnosis both effects found, two-effect cases", 100 * both, "%", note=f"{len(two)} cases"),
     ]
 
@@ -116,5 +120,5 @@ def run() -> list:
     figs = score(results)
     figs.append(Figure("diagnosis benchmark wall time", wall, "s", note="2 processes"))
     sec, note = speed()
-    figs.append(Figure("diagnose 10-min 4-ch 200 Hz log", sec, "s", "<= 60", sec <= 60.0, note=note))
+    figs.append(Figure("diagnose 10-min 4-ch 200 Hz log", sec, "s", "<= 60", bool(sec <= 60.0), note=note))
     return figs

@@ -6,7 +6,7 @@ Two kinds: `plant` effects change the plant's configuration through softgrip.pla
 on the replayed signals (sensor and finger-mechanics effects that do not feed back on the pneumatics)."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.signal import lfilter
@@ -23,6 +23,7 @@ class Param:
     neutral: float                 # the value at which the effect is absent
     scope: str = "channel"         # "channel": one value per active channel; "global": one value
     doc: str = ""
+    scale: float = 0.0             # typical size of a real deviation (fit step scale); 0: a quarter of the range
 
 
 @dataclass
@@ -34,9 +35,10 @@ class Candidate:
     signals: tuple                 # which measured signals it can change: pressure, angle, supply
     doc: str
     edits: object = None           # plant kind: (values, config) -> (global_edits, channel_edits)
-    apply: object = None           # output kind: (signals, values, context) -> None (edits in place)
-    stage: str = "sample"          # output kind: "tick" (before sampling) or "sample"
-    neutral_config: dict = field(default_factory=dict)
+    apply: object = None           # (signals, values, context) -> None, edits the replayed signals in place
+                                   # (output kind; a plant effect may have one too)
+    stage: str = "sample"          # when apply runs: "tick" (before sampling) or "sample"
+    starts: tuple = ()             # extra start points {param: value} (every channel) tried before the fit
 
 
 # ---- plant effects -------------------------------------------------------------------------------------
@@ -101,13 +103,20 @@ def _creep(sig, v, ctx):
     sig["angle"] = out
 
 
+PI_WIDTHS = (0.25, 0.5, 0.75, 1.0)   # play widths of the Prandtl-Ishlinskii operator, as fractions of `width`
+
+
+# Prandtl-Ishlinskii hysteresis on the quasi-static angle the modelled pressure asks for; the offset it
+# makes is added to the (dynamic) modelled angle.
 def _hysteresis(sig, v, ctx):
     th = sig["angle"]
+    qs = ctx["angle_qs"]()
     out = th.copy()
     for c in range(th.shape[1]):
         r = float(v["width"][c])
         if r > 0:
-            out[:, c] = play(th[:, c], r)
+            h = np.mean([play(qs[:, c], w * r) for w in PI_WIDTHS], axis=0)
+            out[:, c] += h - qs[:, c]
     sig["angle"] = out
 
 
@@ -140,64 +149,86 @@ def library(cfg: PlantConfig) -> list[Candidate]:
     v, t = cfg.valve, cfg.tube
     return [
         Candidate("sensor_offset_gain", "sensor", "output",
-                  (Param("offset", "Pa", -30e3, 30e3, 0.0, doc="reading offset"),
-                   Param("gain", "1", 0.7, 1.4, 1.0, doc="reading gain")),
+                  (Param("offset", "Pa", -30e3, 30e3, 0.0,
+                         scale=3e3, doc="reading offset"),
+                   Param("gain", "1", 0.7, 1.4, 1.0,
+                         scale=0.05, doc="reading gain")),
                   ("pressure",), "Pressure reading p' = gain p + offset (zero drift, span error, wrong calibration).",
                   apply=_offset_gain),
         Candidate("supply_sag", "sensor", "output",
                   (Param("sag", "1", -0.15, 0.25, 0.0, scope="global",
-                         doc="fractional drop of the sensor supply while the pump runs"),),
+                         scale=0.03, doc="fractional drop of the sensor supply while the pump runs"),),
                   ("pressure", "supply"), "Ratiometric sensors on a 5 V rail that sags while the pump runs "
                   "(the ADC reference does not): p' = (p + p0)(1 - sag pump) - p0, p0 = zero/slope.",
                   apply=_supply_sag),
         Candidate("sensor_lag", "sensor", "output",
-                  (Param("tau", "s", 0.0, 0.3, 0.0, doc="extra first-order lag of the reading"),),
+                  (Param("tau", "s", 0.0, 0.3, 0.0,
+                         scale=0.02, doc="extra first-order lag of the reading"),),
                   ("pressure",), "Extra first-order sensor lag (long sensor port, slow filter).",
                   apply=_sensor_lag, stage="tick"),
         Candidate("valve_timing", "valve", "plant",
-                  (Param("delay_on", "s", 0.0, 0.04, v.delay_on, doc="coil energised -> open"),
-                   Param("delay_off", "s", 0.0, 0.04, v.delay_off, doc="coil released -> closed")),
+                  (Param("delay_on", "s", 0.0, 0.04, v.delay_on,
+                         scale=3e-3, doc="coil energised -> open"),
+                   Param("delay_off", "s", 0.0, 0.04, v.delay_off,
+                         scale=3e-3, doc="coil released -> closed")),
                   ("pressure", "angle", "supply"), "Valve dead times (the minimum pulse follows from them: a pulse "
-                  "shorter than delay_on never opens the valve).", edits=_valve_timing),
+                  "shorter than delay_on never opens the valve).", edits=_valve_timing,
+                  # a dead time longer than the PWM's off-pulses keeps the valve open: flat ground for the
+                  # gradient, so the fit starts from the best of a few dead-time pairs
+                  starts=tuple({"delay_on": a, "delay_off": b} for a in (v.delay_on, 8e-3)
+                               for b in (6e-3, 12e-3, 20e-3))),
         Candidate("valve_flow", "valve", "plant",
-                  (Param("supply_factor", "1", 0.15, 3.0, 1.0, doc="P->A sonic conductance / nominal"),
-                   Param("exhaust_factor", "1", 0.15, 3.0, 1.0, doc="A->R sonic conductance / nominal")),
+                  (Param("supply_factor", "1", 0.15, 3.0, 1.0,
+                         scale=0.3, doc="P->A sonic conductance / nominal"),
+                   Param("exhaust_factor", "1", 0.15, 3.0, 1.0,
+                         scale=0.3, doc="A->R sonic conductance / nominal")),
                   ("pressure", "angle", "supply"), "Valve flow capacity (ISO 6358 C) differs from nominal.",
                   edits=_valve_flow),
         Candidate("tube", "tubing", "plant",
-                  (Param("length", "m", 0.05, 6.0, t.length, doc="valve-to-finger tube length"),
-                   Param("inner_diameter", "m", 1.0e-3, 6.0e-3, t.inner_diameter, doc="tube bore")),
+                  (Param("length", "m", 0.05, 6.0, t.length,
+                         scale=1.0, doc="valve-to-finger tube length"),
+                   Param("inner_diameter", "m", 1.0e-3, 6.0e-3, t.inner_diameter,
+                         scale=0.5e-3, doc="tube bore")),
                   ("pressure", "angle", "supply"), "Tube volume and resistance (lumped: volume pi D^2 L / 4, "
                   "conductance from the bore and friction) in series with the valve.", edits=_tube),
         Candidate("leak", "chamber", "plant",
-                  (Param("conductance", "m^3/(s Pa)", 0.0, 3e-9, 0.0, doc="ISO 6358 C of a leak to atmosphere"),),
+                  (Param("conductance", "m^3/(s Pa)", 0.0, 3e-9, 0.0,
+                         scale=1e-10, doc="ISO 6358 C of a leak to atmosphere"),),
                   ("pressure", "angle", "supply"), "A leak from the chamber to atmosphere (orifice, b = 0.5).",
                   edits=_leak),
         Candidate("pump", "pump", "plant",
-                  (Param("flow_factor", "1", 0.1, 3.0, 1.0, scope="global", doc="free flow / nominal"),
+                  (Param("flow_factor", "1", 0.1, 3.0, 1.0, scope="global",
+                         scale=0.3, doc="free flow / nominal"),
                    Param("max_pressure", "Pa", 50e3, 1.2e6, cfg.pump.max_pressure, scope="global",
-                         doc="dead-head pressure")),
+                         scale=150e3, doc="dead-head pressure")),
                   ("pressure", "angle", "supply"), "Pump curve (linear flow-pressure line: free flow and dead-head "
                   "pressure) and so the supply droop under load.", edits=_pump),
         Candidate("polytropic", "chamber", "plant",
                   (Param("index", "1", 1.0, 1.4, cfg.chamber.polytropic_index, scope="global",
-                         doc="polytropic exponent of the chamber air"),),
+                         scale=0.1, doc="polytropic exponent of the chamber air"),),
                   ("pressure", "angle", "supply"), "Polytropic exponent of filling and venting "
                   "(1 isothermal, 1.4 adiabatic).", edits=_polytropic),
         Candidate("creep", "finger mechanics", "output",
-                  (Param("fraction", "1", 0.0, 0.6, 0.0, doc="long-term extra angle / instantaneous angle"),
-                   Param("tau", "s", 0.05, 120.0, 5.0, doc="creep time constant")),
+                  (Param("fraction", "1", 0.0, 0.6, 0.0,
+                         scale=0.1, doc="long-term extra angle / instantaneous angle"),
+                   Param("tau", "s", 0.05, 120.0, 5.0,
+                         scale=5.0, doc="creep time constant")),
                   ("angle",), "Viscoelastic creep, one time constant: tau dc/dt = fraction theta - c.",
                   apply=_creep),
         Candidate("hysteresis", "finger mechanics", "output",
-                  (Param("width", "rad", 0.0, 0.6, 0.0, doc="half-width of the play operator"),),
-                  ("angle",), "Rate-independent hysteresis: a play operator on the angle.", apply=_hysteresis),
+                  (Param("width", "rad", 0.0, 0.6, 0.0,
+                         scale=0.05, doc="half-width of the widest play operator"),),
+                  ("angle",), "Rate-independent hysteresis: a Prandtl-Ishlinskii operator (four equally weighted "
+                  "play operators of half-widths width x 1/4, 1/2, 3/4, 1) on the quasi-static angle of the "
+                  "modelled pressure; its offset is added to the modelled angle.", apply=_hysteresis),
         Candidate("stiffening", "finger mechanics", "output",
-                  (Param("beta", "1/rad^2", 0.0, 1.0, 0.0, doc="strain-stiffening coefficient"),),
+                  (Param("beta", "1/rad^2", 0.0, 1.0, 0.0,
+                         scale=0.1, doc="strain-stiffening coefficient"),),
                   ("angle",), "Strain stiffening beyond Neo-Hookean: theta' = theta / (1 + beta theta^2).",
                   apply=_stiffening),
         Candidate("payload", "finger mechanics", "output",
-                  (Param("torque", "rad", 0.0, 2.0, 0.0, doc="payload moment / bending stiffness"),),
+                  (Param("torque", "rad", 0.0, 2.0, 0.0,
+                         scale=0.2, doc="payload moment / bending stiffness"),),
                   ("angle",), "Payload or gravity torque at the tip (rigid-link lever): "
                   "theta' = theta - torque sin(theta / 2).", apply=_payload),
     ]

@@ -14,10 +14,27 @@ from .pwm import TICK
 from .simulate import Simulator
 
 WARMUP = 0.5          # s at the start of each log left out (the replay starts at rest)
-PHASE_WINDOW = 20.0   # s of each log used to fit the PWM phase
-JUMP_WINDOW = 0.06    # s after a duty jump to/from 0 or 1 left out of the comparison
+PHASE_WINDOW = 20.0   # s of each log used to fit the nuisance (PWM phase, initial supply pressure)
+SUPPLY_GRID = 7       # grid points 0..pump dead-head of the initial supply pressure search
+JUMP_WINDOW = 0.015   # s after a duty jump to/from 0 or 1 left out (there the timing linearisation fails)
+SHIFT_TICKS = 2       # ticks of the +- command shift that measures the frame-timing sensitivity
+CORRECTION_DOUBT = 0.5  # share of the discretisation correction kept as model uncertainty
 BLOCK = 2.0           # s, held-out blocks of the significance test
 SIGNALS = ("pressure", "angle", "supply")
+
+
+@dataclass
+class Nuisance:
+    """What a log does not record but the replay needs: the soft-PWM phase per channel (ticks from the first
+    row to a period start) and the supply pressure (Pa gauge) when the log starts."""
+    phase: np.ndarray
+    supply0: float = 0.0
+
+    def key(self) -> tuple:
+        return tuple(int(x) for x in self.phase) + (round(float(self.supply0)),)
+
+    def same(self, other: "Nuisance") -> bool:
+        return self.key() == other.key()
 
 
 @dataclass
@@ -27,13 +44,16 @@ class Entry:
     fit: np.ndarray        # (N,) bool rows used for fitting
     hold: np.ndarray       # (N,) bool rows used for scoring
     fit_ticks: int         # ticks a fitting replay needs
+    nuis0: Nuisance = None # nuisance fitted with the nominal model
+    corr: dict = None      # tick-level discretisation correction per signal (added to every replay)
+    var: dict = None       # row-level model-uncertainty variance per signal (frame timing, discretisation)
 
 
 class Dataset:
     """Fitting and held-out data; `residual(model, role)` is the normalised residual vector."""
 
     def __init__(self, logs: list[LogData], holdout: list[LogData], config: PlantConfig,
-                 fit_seconds: float = 120.0, substep: float = 0.25e-3):
+                 fit_seconds: float = 120.0, substep: float = 0.5e-3):
         self.config = copy.deepcopy(config)
         self.entries: list[Entry] = []
         self.split = ""
@@ -71,24 +91,34 @@ class Dataset:
                     "supply": all(e.log.supply is not None for e in self.entries)}
         self.period_rows = [max(1, int(round(e.log.rate * e.sim.period * TICK))) for e in self.entries]
         self._cache: dict = {}
-        self.fit_phases()
+        for e, nu in zip(self.entries, self.fit_nuisance()):
+            e.nuis0 = nu
+        self._cache.clear()
         self.floor = self.noise_floor()
+        self.model_error()
 
     # --- replay and signals ------------------------------------------------------------------------
     # Simulated signals at the log rows for a model (list of (Candidate, values)) and ticks n_ticks.
-    def simulate(self, k: int, model, n_ticks: int | None = None) -> dict:
+    def simulate(self, k: int, model, n_ticks: int | None = None, phase=None) -> dict:
         e = self.entries[k]
+        nu = e.nuis0 if phase is None else phase
         ge, ce = {}, {}
         for cand, vals in model:
-            if cand.kind == "plant":
+            if cand.edits is not None:
                 g, c = cand.edits(vals, self.config)
                 ge.update(g)
                 ce.update(c)
-        key = (k, n_ticks, tuple(sorted((p, float(v)) for p, v in ge.items())),
+        key = (k, n_ticks, nu.key(), tuple(sorted((p, float(v)) for p, v in ge.items())),
                tuple(sorted((p, tuple(np.round(np.asarray(v, dtype=float), 15))) for p, v in ce.items())))
         raw = self._cache.get(key)
         if raw is None:
+            e.sim.set_phase(nu.phase)
+            e.sim.supply0 = nu.supply0
             raw = e.sim.run(ge, {p: np.asarray(v, dtype=float) for p, v in ce.items()}, n_ticks)
+            if e.corr is not None:
+                n = raw["n_ticks"]
+                raw = dict(raw, reading=raw["reading"] + e.corr["reading"][:n], angle=raw["angle"] + e.corr["angle"][:n],
+                           supply=raw["supply"] + e.corr["supply"][:n])
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[key] = raw
@@ -97,23 +127,24 @@ class Dataset:
                e.log.settings["sensor_slope"]}
         tick = {"pressure": raw["reading"]}
         for cand, vals in model:
-            if cand.kind == "output" and cand.stage == "tick":
+            if cand.apply is not None and cand.stage == "tick":
                 ctx["pump"] = e.sim.pump_ticks[:n]
                 cand.apply(tick, vals, ctx)
         rows = np.flatnonzero(e.sim.sample_tick < n)
         idx = e.sim.sample_tick[rows]
         sig = {"pressure": tick["pressure"][idx], "angle": raw["angle"][idx], "supply": raw["supply"][idx]}
+        ctx["angle_qs"] = lambda: quasi_static_angle(e.sim.plant, raw["reading"][idx])
         ctx["pump"] = e.log.pump[rows]
         for cand, vals in model:
-            if cand.kind == "output" and cand.stage == "sample":
+            if cand.apply is not None and cand.stage == "sample":
                 cand.apply(sig, vals, ctx)
         sig["rows"] = rows
         return sig
 
     # Measured signals of entry k (rows), the simulated ones and both period-averaged.
-    def compare(self, k: int, model, n_ticks: int | None = None) -> dict:
+    def compare(self, k: int, model, n_ticks: int | None = None, phase=None) -> dict:
         e = self.entries[k]
-        sim = self.simulate(k, model, n_ticks)
+        sim = self.simulate(k, model, n_ticks, phase)
         rows = sim["rows"]
         m = self.period_rows[k]
         out = {"rows": rows}
@@ -133,20 +164,21 @@ class Dataset:
 
     # Normalised residual (floor units) over the role's rows: vector, channel id per element (-1 shared),
     # and the row index of each element.
-    def residual(self, model, role: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    # phases: per entry, the Nuisance to replay with (None: the nominal fit's).
+    def residual(self, model, role: str, phases=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         parts, chans, rowid, entry = [], [], [], []
         for k, e in enumerate(self.entries):
             mask = e.fit if role == "fit" else e.hold
             if not mask.any():
                 continue
-            cmp = self.compare(k, model, e.fit_ticks if role == "fit" else None)
+            cmp = self.compare(k, model, e.fit_ticks if role == "fit" else None, None if phases is None else phases[k])
             rows = cmp["rows"]
             sel = mask[rows]
             for s in SIGNALS:
                 if s not in cmp:
                     continue
                 meas, sim = cmp[s]
-                r = (meas - sim) / self.floor[s]
+                r = (meas - sim) / self.scale(k, s, rows)
                 for c in range(r.shape[1]):
                     if s != "supply" and not self.active[c]:
                         continue
@@ -158,20 +190,27 @@ class Dataset:
             return np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros(0, int)
         return np.concatenate(parts), np.concatenate(chans), np.concatenate(rowid), np.concatenate(entry)
 
-    # --- nuisance: PWM phase, noise floor -------------------------------------------------------------
-    # Fits each log's soft-PWM phase per channel on its first PHASE_WINDOW seconds with the nominal plant.
-    def fit_phases(self) -> None:
+    # --- nuisance: PWM phase, initial supply, noise floor ---------------------------------------------
+    # Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel
+    # (grid, then 1-tick refinement), then the initial supply pressure (grid, then Brent; kept at 0 unless
+    # that helps by more than 2 %). The nominal model's become each entry's nuis0.
+    def fit_nuisance(self, model=(), start=None) -> list:
+        out = []
         for k, e in enumerate(self.entries):
             P = e.sim.period
             n_ticks = min(e.sim.n_ticks, int(PHASE_WINDOW / TICK))
             rows = np.flatnonzero((e.sim.sample_tick < n_ticks) & (e.log.time >= WARMUP))
+            nu0 = Nuisance(np.zeros(self.channels, dtype=int)) if start is None else start[k]
             if len(rows) < 10 or P <= 1:
+                out.append(nu0)
                 continue
+            s0 = nu0.supply0
 
-            def cost(phase):
-                e.sim.set_phase(phase)
-                raw = e.sim.run(n_ticks=n_ticks)
-                r = e.log.pressure[rows] - raw["reading"][e.sim.sample_tick[rows]]
+            def cost(phase, supply0=None):
+                sig = self.simulate(k, model, n_ticks, Nuisance(np.asarray(phase, dtype=int),
+                                                                 s0 if supply0 is None else supply0))
+                use = e.log.time[sig["rows"]] >= WARMUP
+                r = e.log.pressure[sig["rows"][use]] - sig["pressure"][use]
                 return np.nanmean(r * r, axis=0)
 
             step = max(1, P // 10)
@@ -185,8 +224,57 @@ class Dataset:
                 better = c2 < cur
                 best = np.where(better, trial, best)
                 cur = np.where(better, c2, cur)
-            e.sim.set_phase(best)
+            out.append(Nuisance(best, self._fit_supply0(lambda p0: float(np.sum(cost(best, p0)[self.active])))))
+        return out
+
+    # Initial supply pressure (Pa gauge) minimising cost(p0): 0 unless a grid + Brent search does 2 % better.
+    def _fit_supply0(self, cost) -> float:
+        from scipy.optimize import minimize_scalar
+        grid = np.linspace(0.0, self.config.pump.max_pressure, SUPPLY_GRID)
+        costs = [cost(g) for g in grid]
+        j = int(np.argmin(costs))
+        if j == 0:
+            return 0.0
+        res = minimize_scalar(cost, bounds=(grid[j - 1], grid[min(j + 1, len(grid) - 1)]), method="bounded",
+                              options={"xatol": 2e3, "maxiter": 8})
+        return float(res.x) if res.fun < 0.98 * costs[0] else 0.0
+
+    # Model-error terms of each entry from the nominal replay: a discretisation correction (Richardson:
+    # twice the change from halving the sub-step) and the variance of the frame-timing uncertainty
+    # (each command change is known only to within a row interval: uniform, variance row^2 / 12).
+    def model_error(self) -> None:
+        for k, e in enumerate(self.entries):
+            e.corr = None
+            sim = e.sim
+            sim.set_phase(e.nuis0.phase)
+            sim.supply0 = e.nuis0.supply0
+            h = sim.substep
+            base, fine = sim.run(), sim.run(substep=h / 2.0)
+            e.corr = {s: 2.0 * (fine[s] - base[s]) for s in ("reading", "angle", "supply")}
+            sim.set_shift(SHIFT_TICKS)
+            late = sim.run()
+            sim.set_shift(-SHIFT_TICKS)
+            early = sim.run()
+            sim.set_shift(0)
+            idx = sim.sample_tick
+            m = self.period_rows[k]
+            row_ticks = (1.0 / e.log.rate) / TICK
+            var = {}
+            for s, key in (("pressure", "reading"), ("angle", "angle"), ("supply", "supply")):
+                sens = (late[key] - early[key]) / (2.0 * SHIFT_TICKS)
+                sens = sens[idx] if sens.ndim == 2 else sens[idx][:, None]
+                corr = e.corr[key][idx] if e.corr[key].ndim == 2 else e.corr[key][idx][:, None]
+                timing = uniform_filter1d(sens, m, axis=0, mode="nearest") ** 2 * row_ticks ** 2 / 12.0
+                disc = uniform_filter1d(CORRECTION_DOUBT * corr, m, axis=0, mode="nearest") ** 2
+                var[s] = timing + disc
+            e.var = var
         self._cache.clear()
+
+    # Per-row scale (signal units) of the residual of entry k: noise floor and model uncertainty combined.
+    def scale(self, k: int, s: str, rows) -> np.ndarray:
+        e = self.entries[k]
+        v = e.var[s][rows] if e.var is not None else 0.0
+        return np.sqrt(self.floor[s] ** 2 + v)
 
     # Noise-and-quantisation floor (signal units) of the period-averaged comparison, from the data.
     def noise_floor(self) -> dict:
@@ -222,8 +310,18 @@ class Dataset:
         return floor
 
 
+# Quasi-static angle (rad) per channel at pressures p (rows, n_ch) from the plant's angle tables.
+def quasi_static_angle(plant, p) -> np.ndarray:
+    from ..plant import layout as L
+    out = np.empty_like(p)
+    for c in range(p.shape[1]):
+        dp = plant.P[c, L.TABLE_DP]
+        out[:, c] = np.sign(p[:, c]) * np.interp(np.abs(p[:, c]), np.arange(L.TABLE_N) * dp, plant.T[c])
+    return out
+
+
 # Rows within JUMP_WINDOW after a duty jump to or from 0 or 1: the log cannot say within a frame when the
-# valve switched, and a few ms of timing there outweigh every effect (see docs/diagnosis.md).
+# valve switched; later rows carry that as the frame-timing variance, these first ones are too non-linear.
 def _jump_rows(lg: LogData) -> np.ndarray:
     d = lg.duty
     jump = np.zeros(len(d), dtype=bool)

@@ -1,6 +1,8 @@
 """`diagnose`: baseline replay, single-effect fits, forward selection, verdict."""
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -16,7 +18,7 @@ from .where import breakdown
 
 FLOOR_RATIO = 1.5      # held-out RMS within this many noise floors = at the floor
 MAX_EFFECTS = 3
-SECOND_TRIES = 3       # how many runners-up forward selection tries as the next effect
+SECOND_TRIES = 2       # how many runners-up forward selection tries as the next effect
 
 
 @dataclass
@@ -39,8 +41,38 @@ class Diagnosis:
         return to_dict(self)
 
 
+_DS = None             # the dataset the worker processes inherit (fork)
+
+
+# Runs one fit job (candidates, start values, free_from, phases) on the inherited dataset.
+def _fit_job(job) -> Fitted:
+    cands, start, free_from, phases = job
+    return fit(_DS, cands, start, free_from=free_from, phases=phases)
+
+
+# Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself).
+def _fit_all(ds: Dataset, jobs: list, workers: int) -> list:
+    global _DS
+    workers = min(workers, len(jobs))
+    if workers <= 1 or multiprocessing.current_process().daemon or "fork" not in multiprocessing.get_all_start_methods():
+        return [fit(ds, c, st, free_from=ff, phases=ph) for c, st, ff, ph in jobs]
+    _DS = ds
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            return pool.map(_fit_job, jobs, chunksize=1)
+    finally:
+        _DS = None
+
+
+# Plant candidates cost a replay per evaluation: start them first so the workers finish together.
+def _cost_order(cand) -> int:
+    return 0 if cand.kind == "plant" else 1
+
+
 # Diagnoses fitting logs (paths or LogData) against the plant config, scoring on holdout logs or segments.
-def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 120.0) -> Diagnosis:
+# workers: processes for the candidate fits (default: up to 2, the cores the speed target names).
+def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 60.0,
+             workers: int | None = None) -> Diagnosis:
     t0 = time.perf_counter()
     cfg = config or PlantConfig()
     fit_logs = [lg if isinstance(lg, LogData) else load(lg) for lg in logs]
@@ -56,14 +88,16 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
     if not any(e.fit.any() for e in ds.entries) or not any(e.hold.any() for e in ds.entries):
         raise SoftgripError("the logs are too short to split into fitting and held-out data")
     base = fit(ds, [])
-    where_before = breakdown(ds, [])
-    singles, skipped = [], {}
+    where_before = breakdown(ds, [], base.phases)
+    workers = min(2, os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    tried, skipped = [], {}
     for cand in library(cfg):
-        missing = [s for s in cand.signals if ds.has[s]]
-        if not missing:
+        if not [s for s in cand.signals if ds.has[s]]:
             skipped[cand.name] = f"needs a logged {' or '.join(cand.signals)} signal"
             continue
-        singles.append(fit(ds, [cand]))
+        tried.append(cand)
+    tried.sort(key=_cost_order)
+    singles = _fit_all(ds, [([c], None, 0, None) for c in tried], workers)
     singles.sort(key=lambda f: f.score)
     gap = base.hold_rms
     best = singles[0] if singles else None
@@ -77,8 +111,8 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
         chosen = best
         while chosen.hold_rms > FLOOR_RATIO and len(chosen.candidates) < MAX_EFFECTS:
             tries = [f for f in singles if f.names[0] not in chosen.names][:SECOND_TRIES]
-            nxt = [fit(ds, chosen.candidates + t.candidates, chosen.values + t.values,
-                       free_from=len(chosen.candidates)) for t in tries]
+            nxt = _fit_all(ds, [(chosen.candidates + t.candidates, chosen.values + t.values,
+                                 len(chosen.candidates), chosen.phases) for t in tries], workers)
             nxt = [f for f in nxt if significant(chosen, f)[0]]
             if not nxt:
                 break
@@ -92,7 +126,7 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
             verdict, conf = "explained", "medium"
         else:
             verdict, conf = "partly explained", "low"
-    where_after = breakdown(ds, chosen.model) if chosen else None
+    where_after = breakdown(ds, chosen.model, chosen.phases) if chosen else None
     d = Diagnosis(verdict, conf, chosen.names if chosen else [], base, chosen, singles, skipped, where_before,
                   where_after, ds, time.perf_counter() - t0)
     from .summary import summary

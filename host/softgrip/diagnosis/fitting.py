@@ -13,6 +13,8 @@ from .dataset import BLOCK, Dataset
 
 MIN_SHRINK = 0.10      # held-out RMS must fall by at least this fraction to count
 P_SIGNIFICANT = 0.05   # sign test over held-out blocks
+PHASE_ROUNDS = 2       # PWM-phase refits alternating with the parameter fit
+REFIT_NFEV = 6         # least-squares evaluations after a phase refit
 
 
 @dataclass
@@ -24,6 +26,7 @@ class Fitted:
     n_free: int
     evaluations: int
     hold_blocks: np.ndarray = field(default=None, repr=False)   # per held-out block: sum of squares
+    phases: list = field(default=None, repr=False)               # per log: dataset.Nuisance (PWM phase, supply)
 
     @property
     def names(self) -> list[str]:
@@ -76,23 +79,28 @@ def _values(cands, slots, x, n_ch, start=None):
 
 # Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted.
 # free_from: candidates before this index keep their `start` values (forward selection adds one effect).
+# Each log's nuisance (PWM phase, initial supply) is fitted again with the candidate (PHASE_ROUNDS alternations).
 def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev: int = 10,
-        free_from: int = 0) -> Fitted:
+        free_from: int = 0, phases: list | None = None) -> Fitted:
+    phases = [e.nuis0 for e in ds.entries] if phases is None else list(phases)
     slots = _slots(cands, ds.active, free_from)
     n_ch = ds.channels
     lo = np.array([p.lo for _, p, _ in slots])
     hi = np.array([p.hi for _, p, _ in slots])
+    xs = np.array([p.scale or (p.hi - p.lo) / 4.0 for _, p, _ in slots])
     x0 = []
     for i, p, ch in slots:
         v = start[i].get(p.name) if start and i < len(start) and start[i] else None
         if v is None:
             v = p.neutral
             if v <= p.lo or v >= p.hi:      # an effect absent at a bound: start a little inside
-                v = p.lo + 0.05 * (p.hi - p.lo) if v <= p.lo else p.hi - 0.05 * (p.hi - p.lo)
+                f = 0.2 * (p.scale or 0.25 * (p.hi - p.lo))
+                v = p.lo + f if v <= p.lo else p.hi - f
         else:
             v = v if ch is None else np.asarray(v)[ch]
         x0.append(float(v))
     x0 = np.clip(np.array(x0), lo, hi)
+    x0 = _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from)
     evals = [0]
     cache = {}
 
@@ -101,10 +109,12 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
         if key not in cache:
             evals[0] += 1
             cache.clear() if len(cache) > 8 else None
-            cache[key] = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit")
+            cache[key] = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit", phases)
         return cache[key][0]
 
-    # Block-diagonal Jacobian: a per-channel parameter is perturbed on every active channel at once.
+    # Block-diagonal Jacobian by forward differences: a per-channel parameter is perturbed on every active
+    # channel at once and each channel's residual is credited to its own parameter. (Plant effects also
+    # couple the channels through the shared supply; the objective has that coupling, the step ignores it.)
     def jac(x):
         r0 = fun(x)
         chan = cache[x.tobytes()][1]
@@ -112,17 +122,16 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
         groups = {}
         for j, (i, p, ch) in enumerate(slots):
             groups.setdefault((i, p.name), []).append(j)
-        n_act = max(1, int(ds.active.sum()))
         for js in groups.values():
             step = np.zeros(len(x))
             for j in js:
-                h = 2e-3 * (hi[j] - lo[j])
+                h = 1e-2 * xs[j]
                 step[j] = h if x[j] + h <= hi[j] else -h
             r1 = fun(x + step)
             d = r1 - r0
             for j in js:
                 ch = slots[j][2]
-                if ch is None:
+                if ch is None or len(js) == 1:
                     J[:, j] = d / step[j]
                 else:
                     mask = chan == ch
@@ -131,18 +140,54 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
                     J[shared, j] = d[shared] / step[j] / (len(js) if len(js) > 1 else 1)
         return J
 
+    x = x0
     if len(slots):
-        sol = least_squares(fun, x0, jac=jac, bounds=(lo, hi), x_scale=(hi - lo) / 4.0, method="trf",
-                            max_nfev=max_nfev, xtol=1e-4, ftol=1e-4)
-        x = sol.x
-    else:
-        x = x0
+        for rnd in range(PHASE_ROUNDS + 1):
+            # solved in units of each parameter's typical size (scipy's xtol test is not scale-aware)
+            sol = least_squares(lambda z: fun(z * xs), x / xs, jac=lambda z: jac(z * xs) * xs,
+                                bounds=(lo / xs, hi / xs), method="trf",
+                                max_nfev=max_nfev if rnd == 0 else REFIT_NFEV, xtol=1e-3, ftol=1e-4)
+            x = np.clip(sol.x * xs, lo, hi)
+            if rnd == PHASE_ROUNDS:
+                break
+            new = ds.fit_nuisance(list(zip(cands, _values(cands, slots, x, n_ch, start))), start=phases)
+            if all(a.same(b) for a, b in zip(new, phases)):
+                break
+            phases = new
+            cache.clear()
     vals = _values(cands, slots, x, n_ch, start)
     model = list(zip(cands, vals))
-    rf = ds.residual(model, "fit")[0]
-    rh, _, rows, ent = ds.residual(model, "hold")
+    rf = ds.residual(model, "fit", phases)[0]
+    rh, _, rows, ent = ds.residual(model, "hold", phases)
     n_free = len(_slots(cands, ds.active))
-    return Fitted(list(cands), vals, _rms(rf), _rms(rh), n_free, evals[0], _blocks(ds, rh, rows, ent))
+    return Fitted(list(cands), vals, _rms(rf), _rms(rh), n_free, evals[0], _blocks(ds, rh, rows, ent), phases)
+
+
+# The best of x0 and the free candidates' declared start points. The channels share the supply, so a start
+# is tried on one channel at a time, greedily from the best so far; global parameters try each on their own.
+def _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from):
+    def cost(x):
+        r = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit", phases)[0]
+        return float(np.sum(r * r))
+
+    groups = {}
+    for j, (k, p, ch) in enumerate(slots):
+        if k >= free_from and cands[k].starts:
+            groups.setdefault((k, ch), []).append(j)
+    if not groups:
+        return x0
+    best, c_best = x0.copy(), cost(x0)
+    for (k, ch), js in groups.items():      # one group after the other, each from the best so far
+        for st in cands[k].starts:
+            x = best.copy()
+            for j in js:
+                if slots[j][1].name in st:
+                    x[j] = st[slots[j][1].name]
+            x = np.clip(x, lo, hi)
+            c = cost(x)
+            if c < c_best:
+                best, c_best = x, c
+    return best
 
 
 def _rms(r: np.ndarray) -> float:
@@ -167,6 +212,11 @@ def significant(before: Fitted, after: Fitted) -> tuple[bool, float, float]:
     b, a = before.hold_blocks, after.hold_blocks
     if b is None or a is None or len(a) != len(b) or len(a) == 0:
         return False, shrink, 1.0
-    better = int(np.sum(a < b))
-    p = binomtest(better, len(a), 0.5, alternative="greater").pvalue
+    # sign test over the blocks the model changes at all (ties, e.g. rest where a mechanics effect acts on
+    # nothing, carry no evidence either way)
+    moved = np.abs(a - b) > 1e-9 * np.maximum(b, 1e-30)
+    better = int(np.sum((a < b) & moved))
+    if not moved.any():
+        return False, shrink, 1.0
+    p = binomtest(better, int(moved.sum()), 0.5, alternative="greater").pvalue
     return bool(shrink >= MIN_SHRINK and p < P_SIGNIFICANT), float(shrink), float(p)

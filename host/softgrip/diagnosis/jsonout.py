@@ -53,7 +53,8 @@ def to_dict(d) -> dict:
                  "signals": [s for s, ok in ds.has.items() if ok],
                  "logs": [{"name": e.log.name, "rows": len(e.log.time), "duration_s": e.log.duration,
                            "fit_rows": int(e.fit.sum()), "holdout_rows": int(e.hold.sum()),
-                           "pwm_phase_ms": [int(p) for p in e.sim.phase], "notes": e.log.notes}
+                           "pwm_phase_ms": [int(p) for p in e.nuis0.phase],
+                           "supply_at_start_Pa": float(e.nuis0.supply0), "notes": e.log.notes}
                           for e in ds.entries]},
         "baseline": {"fit_rms": d.baseline.fit_rms, "holdout_rms": d.baseline.hold_rms},
         "chosen": fitted_dict(d.chosen, d.baseline, ds) if d.chosen else None,

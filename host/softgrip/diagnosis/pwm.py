@@ -24,9 +24,10 @@ def on_ticks_for(duty, period: int, min_pulse: int) -> np.ndarray:
 
 # Duty per tick. A row reports the duty in force at its frame; the change happened somewhere since the
 # previous frame, so each change is placed half a row interval before the row that first shows it.
-def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int) -> np.ndarray:
+# `shift` (s) moves every change later (the frame-timing sensitivity).
+def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int, shift: float = 0.0) -> np.ndarray:
     half = 0.5 * float(np.median(np.diff(time))) if len(time) > 1 else 0.0
-    idx = np.searchsorted(time, np.arange(n_ticks) * TICK + half + 1e-9, side="right") - 1
+    idx = np.searchsorted(time, np.arange(n_ticks) * TICK + half - shift + 1e-9, side="right") - 1
     return duty[np.clip(idx, 0, len(time) - 1)]
 
 

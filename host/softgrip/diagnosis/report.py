@@ -25,8 +25,8 @@ def write_report(d, folder) -> Path:
     k = next(i for i, e in enumerate(ds.entries) if e.hold.any())
     e = ds.entries[k]
     ch = int(np.flatnonzero(ds.active)[0])
-    before = ds.compare(k, [])
-    after = ds.compare(k, d.chosen.model) if d.chosen else None
+    before = ds.compare(k, [], phase=d.baseline.phases[k])
+    after = ds.compare(k, d.chosen.model, phase=d.chosen.phases[k]) if d.chosen else None
     t = e.log.time[before["rows"]]
     sigs = [s for s in ("pressure", "angle") if s in before]
     fig, axes = plt.subplots(len(sigs) + 1, 1, figsize=(10, 3 + 2.5 * len(sigs)), sharex=True)

@@ -11,6 +11,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from ..plant import Override, Plant, PlantConfig
+from ..plant import layout as L
 from .logdata import LogData
 from .pwm import TICK, coil_sequence, duty_at_ticks, timing
 
@@ -19,6 +20,7 @@ class Simulator:
     """Replays one log (or its first `seconds`) for a plant config and parameter overrides."""
 
     def __init__(self, log: LogData, config: PlantConfig, substep: float | None = None):
+        self.substep = substep or config.max_substep
         self.log = log
         self.config = copy.deepcopy(config)
         self.config.channels = log.channels
@@ -26,10 +28,13 @@ class Simulator:
         if substep:
             self.config.max_substep = substep
         self.n_ticks = int(np.floor(log.time[-1] / TICK)) + 2
+        self.shift = 0
+        self.supply0 = 0.0             # Pa gauge in the supply when the log starts (set by the dataset)
         self.duty_ticks = duty_at_ticks(log.time, log.duty, self.n_ticks)
         self.pump_ticks = duty_at_ticks(log.time, log.pump[:, None], self.n_ticks)[:, 0]
         self.period, self.min_pulse = timing(log.settings)
         self.phase = np.zeros(log.channels, dtype=int)
+        self._coil_cache: dict = {}
         self.sample_tick = np.clip(np.round(log.time / TICK).astype(int), 0, self.n_ticks - 1)
         tau = log.settings.get("filter_tau", 0.002)
         self.alpha = int(1024.0 * TICK / (tau + TICK) + 0.5) / 1024.0
@@ -37,25 +42,45 @@ class Simulator:
         self.plant = Plant(self.config)
         self._coils = None
 
-    # Coil sequence (n_ticks, n) for the current phases.
+    # Coil sequence (n_ticks, n) for the current phases (one column per channel, cached per phase).
     def coils(self) -> np.ndarray:
         if self._coils is None:
-            self._coils = np.stack([coil_sequence(self.duty_ticks[:, c], self.period, self.min_pulse,
-                                                  int(self.phase[c])) for c in range(self.log.channels)], axis=1)
+            cols = []
+            for c in range(self.log.channels):
+                key = (c, int(self.phase[c]), self.shift)
+                if key not in self._coil_cache:
+                    if len(self._coil_cache) > 32 * self.log.channels:
+                        self._coil_cache.clear()
+                    self._coil_cache[key] = coil_sequence(self.duty_ticks[:, c], self.period, self.min_pulse,
+                                                          int(self.phase[c]))
+                cols.append(self._coil_cache[key])
+            self._coils = np.stack(cols, axis=1)
         return self._coils
 
     def set_phase(self, phase) -> None:
-        self.phase = np.asarray(phase, dtype=int) % self.period
+        phase = np.asarray(phase, dtype=int) % self.period
+        if self._coils is not None and np.array_equal(phase, self.phase):
+            return
+        self.phase = phase
+        self._coils = None
+
+    # Moves every logged command change by `ticks` (the frame-timing sensitivity of the replay).
+    def set_shift(self, ticks: int) -> None:
+        if ticks == self.shift:
+            return
+        self.shift = int(ticks)
+        off = self.shift * TICK
+        self.duty_ticks = duty_at_ticks(self.log.time, self.log.duty, self.n_ticks, off)
+        self.pump_ticks = duty_at_ticks(self.log.time, self.log.pump[:, None], self.n_ticks, off)[:, 0]
         self._coils = None
 
     # Replays ticks [0, n_ticks) with global config edits {path: value} and per-channel overrides
     # {path: [value per channel]}; returns tick-rate arrays: reading (Pa), angle (rad), supply (Pa).
     def run(self, global_edits: dict | None = None, channel_edits: dict | None = None,
-            n_ticks: int | None = None) -> dict:
+            n_ticks: int | None = None, substep: float | None = None) -> dict:
         n_ticks = self.n_ticks if n_ticks is None else min(n_ticks, self.n_ticks)
-        cfg = self.plant.config
-        base = self.config
-        cfg_new = copy.deepcopy(base)
+        cfg_new = copy.deepcopy(self.config)
+        cfg_new.max_substep = substep or self.substep
         for path, v in (global_edits or {}).items():
             _set(cfg_new, path, v)
         effects = []
@@ -66,6 +91,9 @@ class Simulator:
         self.plant.effects = effects
         self.plant.rebuild()
         self.plant.reset()
+        if self.supply0 > 0:        # the supply need not be empty when a log starts (a fitted nuisance)
+            gp = self.plant.GP
+            self.plant.GS[L.GS_MS] *= ((self.supply0 + gp[L.G_PATM]) / gp[L.G_PATM]) ** (1.0 / gp[L.G_K])
         t = np.arange(n_ticks) * TICK
         out = self.plant.replay(t, self.coils()[:n_ticks], self.pump_ticks[:n_ticks])
         sc = cfg_new.sensor

@@ -35,6 +35,15 @@ def summary(d) -> str:
         lines.append(f"chosen: {' + '.join(d.chosen.names)}: held-out {d.chosen.hold_rms:.2f} x floor, "
                      f"shrink {shrink:.0%} (sign test p = {p:.2g})")
         lines.append("    " + _fmt_params(d.chosen, ds))
+    if d.verdict == "unexplained" and d.ranking:
+        from .dataset import BLOCK
+        from .fitting import MIN_SHRINK
+        best = d.ranking[0]
+        sig, shrink, p = significant(d.baseline, best)
+        if shrink >= MIN_SHRINK:
+            lines.append(f"  note: {best.names[0]} shrinks the held-out residual by {shrink:.0%}, but over "
+                         f"{len(best.hold_blocks)} held-out blocks of {BLOCK:g} s the sign test gives p = {p:.2g} "
+                         f"(needs < 0.05): longer held-out data would decide it")
     lines.append("ranking (single effects, held-out residual x floor, shrink):")
     for f in d.ranking[:8]:
         sig, shrink, p = significant(d.baseline, f)

@@ -20,10 +20,10 @@ def regimes(duty: np.ndarray, p: np.ndarray, rate: float) -> np.ndarray:
 
 
 # Breakdown of the residual of a model over all rows (fitting and held-out) of every log.
-def breakdown(ds: Dataset, model) -> dict:
+def breakdown(ds: Dataset, model, phases=None) -> dict:
     acc: dict = {}
     for k, e in enumerate(ds.entries):
-        cmp = ds.compare(k, model)
+        cmp = ds.compare(k, model, phase=None if phases is None else phases[k])
         rows = cmp["rows"]
         use = (e.fit | e.hold)[rows]
         for s in SIGNALS:
@@ -35,7 +35,7 @@ def breakdown(ds: Dataset, model) -> dict:
                     continue
                 key = s if s == "supply" else f"{s} ch{c + 1}"
                 a = acc.setdefault(key, {"signal": s, "r": [], "meas": [], "sim": [], "duty": [], "pump": [],
-                                         "t": [], "p": []})
+                                         "t": [], "p": [], "via_p": []})
                 ch = 0 if s == "supply" else c
                 a["r"].append((meas[:, c] - sim[:, c])[use])
                 a["meas"].append(meas[use, c])
@@ -45,12 +45,21 @@ def breakdown(ds: Dataset, model) -> dict:
                 a["t"].append(e.log.time[rows][use])
                 p = cmp["pressure"][0][:, ch] if "pressure" in cmp else meas[:, c]
                 a["p"].append(p[use])
+                if s == "angle" and "pressure" in cmp:
+                    # the angle residual the pressure residual would cause through the model's dtheta/dp
+                    pm, ps = cmp["pressure"][0][:, c], cmp["pressure"][1][:, c]
+                    a["via_p"].append((angle_slope(ds, c, ps) * (pm - ps))[use])
     total = sum(float(np.sum(np.concatenate(a["r"]) ** 2 / ds.floor[a["signal"]] ** 2)) for a in acc.values())
     rate = ds.entries[0].log.rate
     out = {"signals": {}, "total_energy_floor_units": total}
     for key, a in acc.items():
         v = {n: np.concatenate(a[n]) for n in ("r", "meas", "sim", "duty", "pump", "t", "p")}
         out["signals"][key] = _stats(v, a["signal"], ds.floor[a["signal"]], rate, total)
+        if a["via_p"]:
+            via = np.concatenate(a["via_p"])
+            e_r = float(np.sum(v["r"] ** 2))
+            out["signals"][key]["explained_by_pressure"] = \
+                float(1.0 - np.sum((v["r"] - via) ** 2) / e_r) if e_r > 0 else 0.0
     out["pointer"] = pointer(out)
     return out
 
@@ -99,6 +108,15 @@ def _stats(v, signal, floor, rate, total) -> dict:
     return res
 
 
+# Model slope dtheta/dp (rad/Pa) of channel c at pressures p, from the plant's quasi-static angle table.
+def angle_slope(ds: Dataset, c: int, p) -> np.ndarray:
+    from ..plant import layout as L
+    pl = ds.entries[0].sim.plant
+    dp = pl.P[c, L.TABLE_DP]
+    slope = np.gradient(pl.T[c], dp)
+    return np.interp(np.abs(np.asarray(p)), np.arange(len(slope)) * dp, slope)
+
+
 # Lag (s) of the measured signal behind the simulated one at the cross-correlation peak of their rates.
 def _lag(meas, sim, rate, max_lag=0.3) -> float:
     a, b = np.diff(meas), np.diff(sim)
@@ -127,8 +145,23 @@ def pointer(b: dict) -> list:
         why, sub = [], None
         rg = s["regimes"]
         ic = s["input_correlation"]
-        if abs(s["bias"]) > 0.6 * s["rms"]:
-            sub, why = "sensor", [f"mostly a bias ({s['bias']:.3g} {s['unit']})"]
+        ch = key.split(" ")[-1]
+        via = s.get("explained_by_pressure", 0.0)
+        if s["signal"] == "angle" and via > 0.5:
+            # a wrong modelled pressure (pneumatics or its sensor) moves the modelled angle with it
+            src = next((w for w in out if w["signal"] == f"pressure {ch}"), None)
+            sub = src["subsystem"] if src else "sensor or pneumatics"
+            why = [f"{via:.0%} of it follows the pressure residual through the model's dtheta/dp "
+                   f"(see pressure {ch})"]
+        elif abs(s["bias"]) > 0.6 * s["rms"]:
+            ang = b["signals"].get(f"angle {ch}") if s["signal"] == "pressure" else None
+            if ang is not None and ang["gap_ratio"] >= 1.5 and ang.get("explained_by_pressure", 0.0) > 0.5:
+                # the measured angle sees the same pressure difference: it is real, not the sensor's
+                sub, why = "pneumatics (valve, tubing, chamber or pump)", [
+                    f"mostly a bias ({s['bias']:.3g} {s['unit']}) that the measured angle confirms"]
+            else:
+                sub, why = "sensor", [f"mostly a bias ({s['bias']:.3g} {s['unit']})"
+                                      + ("; the measured angle does not see it" if ang is not None else "")]
         elif abs(ic.get("pump", 0)) > 0.5:
             sub, why = "pump / sensor supply", [f"follows the pump state (r = {ic['pump']:.2f})"]
         elif abs(s["lag_s"]) >= 0.01:

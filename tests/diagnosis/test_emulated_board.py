@@ -1,0 +1,50 @@
+"""Issue 6's "done when": logs recorded from the emulated board (real firmware core, real client, pty) with an
+injected leak on channel 2; `softgrip diagnose fit.csv --holdout held.csv` must name the leak on channel 2."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tooling import require_tool
+
+from softgrip.client import Device
+from softgrip.emulator import Emulator
+from softgrip.experiment import Experiment, Step, run_experiment
+
+
+# Open-loop duty steps, one channel at a time (a shared supply hides which chamber leaks when both fill together).
+def duty_steps(name: str, levels) -> Experiment:
+    steps = []
+    for duty, hold in levels:
+        for ch in (1, 2):
+            steps += [Step("duty", [ch], 0.6, duty=1.0), Step("duty", [ch], hold, duty=duty),
+                      Step("vent", [ch], 1.5)]
+    return Experiment(name, "duty steps for the diagnosis", 200.0, steps, {})
+
+
+@pytest.fixture(scope="module")
+def board_logs(tmp_path_factory):
+    require_tool("g++", "g++")
+    require_tool("gcc", "gcc")
+    out = tmp_path_factory.mktemp("emulated")
+    with Emulator(backend="native", speed="realtime", faults=["leak:2"]) as emu:
+        with Device.open(emu.port, timeout=20.0) as dev:
+            fit = run_experiment(dev, duty_steps("fit", [(0.9, 2.0), (0.8, 2.0)]), out / "fit.csv", progress=False)
+            held = run_experiment(dev, duty_steps("held", [(0.88, 2.0), (0.93, 2.0)]), out / "held.csv", progress=False)
+    return fit, held
+
+
+def test_diagnose_names_the_injected_leak_on_channel_2(board_logs):
+    fit, held = board_logs
+    r = subprocess.run([sys.executable, "-m", "softgrip", "diagnose", str(fit), "--holdout", str(held), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["verdict"] in ("explained", "partly explained"), d["verdict"]
+    assert d["effects"][0] == "leak", d["effects"]
+    g = d["chosen"]["effects"][0]["parameters"]["conductance"]["value"]
+    g = np.array([np.nan if v is None else v for v in g])
+    assert np.nanargmax(g) == 1, g                    # channel 2 (index 1)
+    assert g[1] > 3 * np.nan_to_num(g[0]), g

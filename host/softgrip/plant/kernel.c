@@ -5,34 +5,14 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "pneumatics.h"
+
 enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
        V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, NP };
 enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
 enum { S_M, S_TH, S_OM, S_VS_ACT, S_VS_CMD, S_VS_T, S_VE_ACT, S_VE_CMD, S_VE_T, S_PLAG, S_P, NS };
 enum { GS_MS, GS_IN, GS_OUT, GS_T, NGS };
-#define TABLE_N 64
 #define MAX_CH 8
-
-/* ISO 6358 mass flow (kg/s) from absolute pressure pu to pd, signed, with a linear laminar end zone. */
-static double iso_flow(double c, double b, double pu, double pd, double rho_anr, double r_lam) {
-    double sign = 1.0, r, phi;
-    if (c <= 0.0) return 0.0;
-    if (pd > pu) { double t = pu; pu = pd; pd = t; sign = -1.0; }
-    if (pu <= 0.0) return 0.0;
-    r = pd / pu;
-    if (r <= b) phi = 1.0;
-    else if (r < r_lam) { double q = (r - b) / (1.0 - b); phi = sqrt(1.0 - q * q); }
-    else { double q = (r_lam - b) / (1.0 - b); phi = sqrt(1.0 - q * q) * (1.0 - r) / (1.0 - r_lam); }
-    return sign * c * pu * rho_anr * phi;
-}
-
-/* Quasi-static angle (rad) at gauge pressure pg from the odd-symmetric table. */
-static double table_angle(const double *tab, double dp, double pg) {
-    double s = pg < 0.0 ? -1.0 : 1.0, x = fabs(pg) / dp;
-    int i = (int)x;
-    if (i >= TABLE_N - 1) i = TABLE_N - 2;
-    return s * (tab[i] + (tab[i + 1] - tab[i]) * (x - i));
-}
 
 static double pressure_abs(double m, double v, const double *gp) {
     return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), gp[G_K]);

@@ -7,6 +7,8 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "pneumatics.h"  /* from host/softgrip/plant */
+
 /* nominal plant arrays (softgrip.plant.layout) */
 enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
        V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, NP };
@@ -19,31 +21,11 @@ enum { TP_DV, TP_GAIN, TP_LAG1, TP_LAG2, TP_COIL_TAU, TP_COIL_ON, TP_COIL_OFF, T
 /* truth global parameters */
 enum { TG_SAG_PUMP, TG_SAG_COIL, TG_SAG_TAU, TG_PUMP_F, TG_PUMP_ALPHA, TG_PUMP_PMAX_F, TG_VREF, TG_H,
        TG_PERIOD, TG_MINPULSE, TG_ALPHA, TG_DECIM, TG_SUPPLY, TG_ZERO, TG_SLOPE, TG_T0, NTG };
-#define TABLE_N 64
 #define MAXSEG 8
 #define MAXCH 8
 #define R_AIR 287.05
 #define CV 717.6
 #define CP 1004.6
-
-static double iso_flow(double c, double b, double pu, double pd, double rho_anr, double r_lam) {
-    double sign = 1.0, r, phi;
-    if (c <= 0.0) return 0.0;
-    if (pd > pu) { double t = pu; pu = pd; pd = t; sign = -1.0; }
-    if (pu <= 0.0) return 0.0;
-    r = pd / pu;
-    if (r <= b) phi = 1.0;
-    else if (r < r_lam) { double q = (r - b) / (1.0 - b); phi = sqrt(1.0 - q * q); }
-    else { double q = (r_lam - b) / (1.0 - b); phi = sqrt(1.0 - q * q) * (1.0 - r) / (1.0 - r_lam); }
-    return sign * c * pu * rho_anr * phi;
-}
-
-static double table_angle(const double *tab, double dp, double pg) {
-    double s = pg < 0.0 ? -1.0 : 1.0, x = fabs(pg) / dp;
-    int i = (int)x;
-    if (i >= TABLE_N - 1) i = TABLE_N - 2;
-    return s * (tab[i] + (tab[i + 1] - tab[i]) * (x - i));
-}
 
 /* polytropic absolute pressure of mass m in volume v (the plant's law) */
 static double poly_p(double m, double v, const double *gp) {

@@ -123,14 +123,21 @@ class Device:
 
     # ------------------------------------------------------------------ opening
     @classmethod
-    def open(cls, port: str, baud: int | None = None, timeout: float = 5.0, resend: float | None = None,
-             check_schema: bool = True) -> "Device":
-        """Opens the link, waits for IDENTIFY across the board's auto-reset, checks the schema hash."""
+    def open(cls, port: str, baud: int | None = None, timeout: float | None = None, boot_wait: float | None = None,
+             resend: float | None = None, check_schema: bool = True) -> "Device":
+        """Opens the link, waits for IDENTIFY across the board's auto-reset, checks the schema hash.
+
+        On a serial device (which a stock Mega answers by resetting into its stk500v2 bootloader) nothing is sent
+        for `boot_wait` s, because bytes keep the bootloader in its loop for ~5 s more; the firmware announces
+        itself when it starts. Only then is IDENTIFY_REQUEST sent, every `resend` s."""
+        device = resets_on_open(port)
+        timeout = (10.0 if device else 5.0) if timeout is None else timeout
+        boot_wait = (1.5 if device else 0.15) if boot_wait is None else boot_wait
+        resend = (6.0 if device else 0.3) if resend is None else resend
         link = open_link(port, baud or DEFAULT_BAUD)
         dev = cls(link, port)
         try:
-            resend = (2.0 if resets_on_open(port) else 0.3) if resend is None else resend
-            dev.identity = dev._handshake(timeout, resend)
+            dev.identity = dev._handshake(timeout, boot_wait, resend)
             if check_schema and dev.identity.schema_hash != P.SCHEMA_HASH:
                 raise SoftgripError(
                     f"firmware on {port} speaks schema 0x{dev.identity.schema_hash:08X}, this host 0x{P.SCHEMA_HASH:08X}: "
@@ -140,12 +147,11 @@ class Device:
             raise
         return dev
 
-    def _handshake(self, timeout: float, resend: float) -> Identity:
-        # The firmware announces itself after a reset; otherwise it answers IDENTIFY_REQUEST. A Mega's
-        # stk500v2 bootloader stays in its loop while bytes keep coming, so requests are spaced by `resend`.
+    def _handshake(self, timeout: float, boot_wait: float, resend: float) -> Identity:
+        # The firmware announces itself after a reset; otherwise it answers IDENTIFY_REQUEST.
         ident = P.MESSAGES["IDENTIFY"].id
         deadline = time.monotonic() + timeout
-        reply = self._wait_reply(ident, 0.15)
+        reply = self._wait_reply(ident, min(boot_wait, timeout))
         next_send = time.monotonic()
         while reply is None and time.monotonic() < deadline:
             if time.monotonic() >= next_send:
@@ -255,7 +261,7 @@ class Device:
             raise self._error
 
     # Resubscribes after a DeviceLost by opening the same port again; returns the new Device.
-    def reconnect(self, timeout: float = 5.0) -> "Device":
+    def reconnect(self, timeout: float | None = None) -> "Device":
         self.close()
         return Device.open(self.port, self.link.baudrate, timeout)
 

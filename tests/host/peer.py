@@ -30,6 +30,7 @@ class ScriptedBoard:
         self.silent: dict[str, int] = {}               # message name -> acks to swallow
         self.settings = {(s.id, ch): s.default for s in P.SETTINGS.values() for ch in list(range(channels)) + [0xFF]}
         self.rate = 0.0
+        self.announce = True                           # send IDENTIFY when the port is opened (boot)
         self.counter = 0
         self.skip_counters: set[int] = set()          # telemetry counters not sent (gaps)
         self.pressure = [0.0] * channels
@@ -66,9 +67,20 @@ class ScriptedBoard:
                   pressure=self.pressure, setpoint=[0.0] * n, duty=[0.0] * n, mode_fault=[0] * n)
 
     # ------------------------------------------------------------------ loop
+    def _slave_open(self) -> bool:
+        # No POLLHUP on the master while some process holds the slave side open.
+        p = select.poll()
+        p.register(self.master, select.POLLHUP)
+        return not any(ev & select.POLLHUP for _, ev in p.poll(0))
+
     def _loop(self) -> None:
         next_t = time.monotonic()
+        was_open = False
         while not self._stop.is_set():
+            now_open = self._slave_open()
+            if now_open and not was_open and self.announce:
+                self.identify()              # like the firmware after the reset a port open causes
+            was_open = now_open
             timeout = 0.01 if self.rate <= 0 else max(0.0, next_t - time.monotonic())
             try:
                 r, _, _ = select.select([self.master], [], [], timeout)

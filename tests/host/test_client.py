@@ -17,6 +17,15 @@ def test_identify_and_schema_handshake(board):
         assert dev.identity.firmware_version == "0.1.0"
 
 
+def test_no_request_is_sent_while_a_resetting_board_boots(board):
+    board.announce = False                     # a board that never announces: the host must wait, then ask
+    t0 = time.monotonic()
+    with Device.open(board.port, boot_wait=0.5) as dev:
+        assert dev.identity is not None
+    first = board.received[0]
+    assert first[0] == "IDENTIFY_REQUEST" and time.monotonic() - t0 >= 0.5
+
+
 def test_schema_mismatch_is_refused_with_what_to_flash():
     b = ScriptedBoard(schema_hash=0xDEADBEEF)
     try:
@@ -28,6 +37,7 @@ def test_schema_mismatch_is_refused_with_what_to_flash():
 
 def test_no_firmware_answering_times_out_cleanly(board):
     board.silent["IDENTIFY_REQUEST"] = 100
+    board.announce = False
     t0 = time.monotonic()
     with pytest.raises(SoftgripError, match="no softgrip firmware answered"):
         Device.open(board.port, timeout=1.0)

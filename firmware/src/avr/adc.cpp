@@ -76,4 +76,13 @@ uint16_t adc_raw(uint8_t index) {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = samples[s]; }
   return v;
 }
+
+// Latest conversions of inputs 0..n-1 (n <= N_LOW: the pressure and supply inputs), under one interrupt-disable.
+void adc_raw_block(uint16_t* dst, uint8_t n) {
+  const volatile uint16_t* src = samples;
+  if (n > N_LOW) n = N_LOW;  // only the low inputs are stored contiguously
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    for (uint8_t i = 0; i < n; ++i) dst[i] = src[i];
+  }
+}
 }  // namespace platform

@@ -34,14 +34,42 @@ ISR(USART0_RX_vect) {
   rx_head = next;
 }
 
-ISR(USART0_UDRE_vect) {
-  uint8_t t = tx_tail;
-  if (t == tx_head) {
-    UCSR0B &= (uint8_t)~_BV(UDRIE0);
-    return;
-  }
-  UDR0 = tx_buf[t];
-  tx_tail = next_tx(t);
+// Moves one byte from the ring to UDR0, or disables itself when the ring is empty. Hand-written: it runs about
+// 25 times per millisecond at full telemetry, and the compiler's version saved r0, r1, r25 and RAMPZ it does not need.
+ISR(USART0_UDRE_vect, ISR_NAKED) {
+  asm volatile(
+      "push r24\n\t"
+      "in r24, __SREG__\n\t"
+      "push r24\n\t"
+      "push r30\n\t"
+      "push r31\n\t"
+      "lds r24, %[tail]\n\t"
+      "lds r30, %[head]\n\t"
+      "cp r24, r30\n\t"
+      "breq 1f\n\t"
+      "mov r30, r24\n\t"
+      "ldi r31, 0\n\t"
+      "subi r30, lo8(-(%[buf]))\n\t"
+      "sbci r31, hi8(-(%[buf]))\n\t"
+      "ld r30, Z\n\t"
+      "sts %[udr], r30\n\t"
+      "inc r24\n\t"
+      "cpi r24, %[size]\n\t"
+      "brne 2f\n\t"
+      "clr r24\n\t"
+      "2: sts %[tail], r24\n\t"
+      "rjmp 3f\n\t"
+      "1: lds r24, %[ucsrb]\n\t"
+      "andi r24, %[mask]\n\t"
+      "sts %[ucsrb], r24\n\t"
+      "3: pop r31\n\t"
+      "pop r30\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "reti\n\t" ::[tail] "i"(&tx_tail),
+      [head] "i"(&tx_head), [buf] "i"(tx_buf), [udr] "n"(_SFR_MEM_ADDR(UDR0)), [ucsrb] "n"(_SFR_MEM_ADDR(UCSR0B)),
+      [size] "n"(SG_UART_TX_SIZE), [mask] "n"((uint8_t)~_BV(UDRIE0)));
 }
 
 namespace board_detail {

@@ -33,6 +33,7 @@ struct State {
   // Fixed-point constants derived from the settings by configure().
   pid::Gains gains;
   uint16_t p_max;       // count of p_max
+  uint16_t zero;        // count of 0 Pa (the lowest setpoint), cached: the tick needs it every tick
 };
 
 static State st[cfg::CHANNELS];
@@ -92,6 +93,7 @@ void configure() {
     d.gains = pid::make(settings::get(Setting::KP, c), settings::get(Setting::KI, c), settings::get(Setting::KD, c),
                         settings::get(Setting::KFF, c), sensors::pa_per_count(c), dt);
     d.p_max = sensors::count_for_pa(c, settings::get(Setting::P_MAX, c));
+    d.zero = sensors::zero_count(c);
     State& s = d;
     if (s.target_pa > settings::get(Setting::P_MAX, c)) {
       set_target(c, (float)s.target_pa);
@@ -160,19 +162,26 @@ bool next_segment_ready(uint8_t ch) { return st[ch].mode == Mode::TRAJECTORY && 
 // Forces VENT.
 void force_vent(uint8_t ch) { set_mode(ch, Mode::VENT); }
 
-// int32 saturated to int16.
-static inline int16_t sat16(int32_t v) { return (int16_t)(v > 32767 ? 32767 : v < -32768 ? -32768 : v); }
+// a - b saturated to int16, in 16-bit arithmetic (no widening to 32 bits).
+static inline int16_t diff_sat16(uint16_t a, uint16_t b) {
+  if (a >= b) {
+    uint16_t d = (uint16_t)(a - b);
+    return d > 32767u ? (int16_t)32767 : (int16_t)d;
+  }
+  uint16_t d = (uint16_t)(b - a);
+  return d >= 32768u ? (int16_t)-32768 : (int16_t)-(int16_t)d;
+}
 
 // PID update of channel c towards count sp from the filtered reading y.
 __attribute__((always_inline)) static inline void run_pid(uint8_t c, State& s, uint16_t sp, uint16_t y) {
   const State& d = s;
   uint16_t ff = 0;
   if (d.gains.m[pid::KFF]) {
-    uint16_t zero = sensors::zero_count(c);
+    uint16_t zero = s.zero;
     if (sp > zero) ff = (uint16_t)(sp - zero);
   }
   bool started = s.flags & STARTED;
-  s.out = pid::step(s.integral, d.gains, sat16((int32_t)sp - y), sensors::delta(c), ff, started, exhaust_fitted);
+  s.out = pid::step(s.integral, d.gains, diff_sat16(sp, y), sensors::delta(c), ff, started, exhaust_fitted);
   s.flags |= STARTED;
 }
 
@@ -206,7 +215,7 @@ __attribute__((always_inline)) static inline void control(uint8_t c, State& s) {
         s.sp = target;
       } else {
         if (!(s.flags & STARTED)) {  // ramp from the finger
-          uint16_t zero = sensors::zero_count(c);
+          uint16_t zero = s.zero;
           uint16_t from = y < zero ? zero : y > s.p_max ? s.p_max : y;
           s.sp = (uint32_t)from << 16;
         }
@@ -224,7 +233,7 @@ __attribute__((always_inline)) static inline void control(uint8_t c, State& s) {
       trajectory::advance(s.u.play, c, s.sp);
       uint16_t sp = (uint16_t)(s.sp >> 16);
       const State& d = s;
-      uint16_t zero = sensors::zero_count(c);
+      uint16_t zero = s.zero;
       bool high = sp > d.p_max, low = sp < zero;
       s.flags = (uint8_t)((s.flags & ~CLIPPED) | (high || low ? CLIPPED : 0));
       run_pid(c, s, high ? d.p_max : low ? zero : sp, y);

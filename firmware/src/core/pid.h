@@ -30,8 +30,11 @@ float value(const Gains& g, uint8_t i);
 // tick (Q6 counts; used when derivative is true, i.e. not on the first step), ff = setpoint above 0 Pa (Q6 counts).
 // integral: duty Q14, kept inside the output range. Output 0..FULL, or -FULL..FULL with bidirectional.
 
-// Saturates p at +-TERM_MAX.
-inline int32_t sat(int32_t p) { return p > TERM_MAX ? TERM_MAX : p < -TERM_MAX ? -TERM_MAX : p; }
+// Saturates p at +-TERM_MAX (2^28): |p| < 2^28 exactly when the top byte is -16..15, one 8-bit compare each way.
+inline int32_t sat(int32_t p) {
+  int8_t top = (int8_t)((uint32_t)p >> 24);
+  return top >= 16 ? TERM_MAX : top < -16 ? -TERM_MAX : p;
+}
 
 // e * m * 2^(8s - 8), saturated: one 16x16 multiply, then a byte shift.
 __attribute__((always_inline)) inline int32_t mul_sat(int16_t e, uint16_t m, uint8_t s) {

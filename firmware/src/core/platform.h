@@ -10,6 +10,9 @@ namespace platform {
 uint32_t micros();
 // Latest 10-bit conversion of analog input `index` (0..15 = A0..A15), filled by the ADC interrupt.
 uint16_t adc_raw(uint8_t index);
+// Latest conversions of inputs 0..n-1 into dst, read together (on the AVR under one interrupt-disable; the host
+// platforms get the portable fallback in sensors.cpp: n calls of adc_raw).
+void adc_raw_block(uint16_t* dst, uint8_t n);
 // Drives channel `ch`'s 3/2 supply valve (true = energised: supply -> finger).
 void set_valve(uint8_t ch, bool on);
 // Drives channel `ch`'s optional 2/2 exhaust valve (true = energised: finger sealed from exhaust).

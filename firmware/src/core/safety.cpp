@@ -79,28 +79,34 @@ __attribute__((noinline)) void tick(uint32_t, bool estop_pressed) {
     ++boot_ticks;
     return;
   }
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
-    uint8_t rail = sensors::rail_faults(c);
-    if (rail & ~ch_faults[c]) {
-      ch_faults[c] |= rail;
-      fault_bits |= bit(Fault::SENSOR);
-      channel::force_vent(c);
+  const sensors::detail::Hot* h = sensors::detail::hot;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c, ++h) {
+    uint8_t cf = ch_faults[c];
+    if (h->rail) {  // rare: the reading is at a rail (the no-fault path skips the persistence check)
+      uint8_t rail = sensors::rail_faults(c);
+      if (rail & ~cf) {
+        cf |= rail;
+        ch_faults[c] = cf;
+        fault_bits |= bit(Fault::SENSOR);
+        channel::force_vent(c);
+      }
     }
-    if (ch_faults[c] & ((1 << ChannelFault::SENSOR_LOW) | (1 << ChannelFault::SENSOR_HIGH))) {
+    if (cf & ((1 << ChannelFault::SENSOR_LOW) | (1 << ChannelFault::SENSOR_HIGH))) {
       over_count[c] = 0;  // a channel with a bad sensor is already vented; its reading means nothing
       continue;
     }
-    if (over_trip(c)) {
-      if (over_count[c] < 0xFFFF) ++over_count[c];
-      if (over_count[c] > trip_ticks && !(ch_faults[c] & (1 << ChannelFault::OVERPRESSURE))) {
-        ch_faults[c] |= 1 << ChannelFault::OVERPRESSURE;
+    if ((uint16_t)(h->y >> 8) > trip_c[c]) {  // over_trip(c), from the pointer already at hand
+      uint16_t n = over_count[c];
+      if (n < 0xFFFF) over_count[c] = ++n;
+      if (n > trip_ticks && !(cf & (1 << ChannelFault::OVERPRESSURE))) {
+        ch_faults[c] = (uint8_t)(cf | (1 << ChannelFault::OVERPRESSURE));
         trip(Fault::OVERPRESSURE);
       }
     } else {
       over_count[c] = 0;
     }
   }
-  if (supply_fitted && sensors::rail_faults(sensors::SUPPLY)) fault_bits |= bit(Fault::SUPPLY_SENSOR);
+  if (supply_fitted && h->rail && sensors::rail_faults(sensors::SUPPLY)) fault_bits |= bit(Fault::SUPPLY_SENSOR);
 }
 
 // A verified frame arrived.

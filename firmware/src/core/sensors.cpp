@@ -4,11 +4,22 @@
 #include "platform.h"
 #include "settings.h"
 
+#ifndef __AVR__
+namespace platform {
+// Portable block read for the host platforms (emulator, tests): n single reads.
+void adc_raw_block(uint16_t* dst, uint8_t n) {
+  for (uint8_t i = 0; i < n; ++i) dst[i] = adc_raw(i);
+}
+}  // namespace platform
+#endif
+
 namespace sensors {
 
 using namespace proto;
 
 constexpr uint8_t N = cfg::CHANNELS + 1;
+constexpr uint8_t N_INPUTS = cfg::CHANNELS <= 4 ? 5 : cfg::CHANNELS;  // inputs 0..N_INPUTS-1 hold every sensor
+static_assert(N_INPUTS > 4 && N_INPUTS >= cfg::CHANNELS, "the supply input (A4) and every channel are read");
 constexpr uint8_t RAIL_HIGH = 0x80;  // rail counter: bit 7 = the reading is at the high rail
 
 // Affine transfer of one sensor: count c (Q6) <-> pressure p, p = (c - c0) * g.
@@ -96,11 +107,12 @@ void reset() {
   for (uint8_t s = 0; s < N; ++s) hot[s].rail = 0, hot[s].dy = 0;
 }
 
-// x * a for a 16-bit x and an 8-bit a: two 8x8 hardware multiplies (no library call).
-static inline uint32_t mul16x8(uint16_t x, uint8_t a) {
-  uint16_t lo = (uint16_t)((uint8_t)x * a);
-  uint16_t hi = (uint16_t)((uint8_t)(x >> 8) * a);
-  return lo + ((uint32_t)hi << 8);
+// x * a for a 16-bit x and an 8-bit a: two 8x8 hardware multiplies (no library call), in the filter's width.
+static inline Filtered mul16x8(uint16_t x, uint8_t a) {
+  const uint8_t xl = (uint8_t)x, xh = (uint8_t)(x >> 8);
+  uint16_t lo = (uint16_t)((uint16_t)xl * (uint16_t)a);  // 8x8 -> 16 (both operands zero-extended bytes)
+  uint16_t hi = (uint16_t)((uint16_t)xh * (uint16_t)a);
+  return (Filtered)(lo + ((Filtered)hi << 8));
 }
 
 // Samples and filters every sensor: y += (x - y) * alpha in Q14 (16x8-bit multiply), rail counters.
@@ -108,8 +120,10 @@ __attribute__((noinline)) void tick() {
   const uint8_t a = primed ? alpha_q8 : 0;  // 0: take the reading as it is (priming, or no filtering)
   const uint16_t low = raw_low, high = raw_high;
   detail::Hot* h = hot;
+  uint16_t samples[N_INPUTS];
+  platform::adc_raw_block(samples, N_INPUTS);  // one interrupt-disable for every input, not one per sensor
   for (uint8_t s = 0; s < N; ++s, ++h) {
-    uint16_t raw = platform::adc_raw(adc_input(s));
+    uint16_t raw = samples[adc_input(s)];
     if (raw > 1023) raw = 1023;
     uint16_t x = (uint16_t)(((uint16_t)(uint8_t)(raw >> 2) << 8) | (uint8_t)((uint8_t)raw << 6));  // raw << 6, no loop
     Filtered v = h->y;
@@ -117,12 +131,12 @@ __attribute__((noinline)) void tick() {
     if (a == 0) {
       v = (Filtered)((uint32_t)x << 8);
     } else if (x >= old) {
-      v = (Filtered)(v + (Filtered)mul16x8((uint16_t)(x - old), a));
+      v = (Filtered)(v + mul16x8((uint16_t)(x - old), a));
     } else {
-      v = (Filtered)(v - (Filtered)mul16x8((uint16_t)(old - x), a));
+      v = (Filtered)(v - mul16x8((uint16_t)(old - x), a));
     }
     h->y = v;
-    h->dy = primed ? (int16_t)((uint16_t)(v >> 8) - old) : 0;
+    h->dy = a == 0 && !primed ? 0 : (int16_t)((uint16_t)(v >> 8) - old);
     uint8_t r = h->rail;
     if (raw < low) {
       r = (r & RAIL_HIGH) ? 1 : (uint8_t)(r < 127 ? r + 1 : r);

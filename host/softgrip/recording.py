@@ -4,7 +4,7 @@ from __future__ import annotations
 import time
 from dataclasses import asdict
 
-from .client import Device, DeviceLost
+from .client import Device
 from .logs import LogWriter
 
 
@@ -16,11 +16,7 @@ class Recorder:
         self.rate_hz = rate_hz
         self.angle_source = angle_source
         info = {"firmware": asdict(dev.identity) if dev.identity else None, "telemetry_rate_Hz": rate_hz,
-                "port": dev.port}
-        try:
-            info["settings"] = dev.settings()
-        except DeviceLost:
-            raise
+                "port": dev.port, "settings": dev.settings()}
         info.update(meta or {})
         self.writer = LogWriter(path, dev.channels, info, angles=angle_source is not None)
         self.frames = 0

@@ -8,6 +8,7 @@ from hil import board, mode_of, telemetry_after
 
 from softgrip import protocol as P
 from softgrip.emulator import rigs
+from softgrip.settings_file import apply_settings
 
 
 # Channel 1 pressure after 0.6 s of open-loop full duty from rest on a fresh board: (firmware's reading,
@@ -66,7 +67,7 @@ def test_valve_stuck_open_fills_a_venting_channel(filled):
 def test_supply_sag_is_a_ratiometric_gain_error():
     # the hold rig holds a pressure with its valves shut, so the loop settles on the (wrong) reading
     with board("native", plant_config=rigs.plant_config("hold-pair")) as (emu, dev):
-        rigs.apply_settings(dev, rigs.settings("hold-pair"))
+        apply_settings(dev, rigs.settings("hold-pair"))
         dev.set_telemetry_rate(100)
         at_rest = float(telemetry_after(emu, dev, 0.3).pressure[1])
         emu.inject_fault("supply_sag", vcc=4.5, pump=1.0)

@@ -12,6 +12,7 @@ import pytest
 from hil import board
 
 from softgrip.emulator import rigs
+from softgrip.settings_file import apply_settings
 from softgrip.emulator.step_response import run_step
 
 SETPOINT = 50e3
@@ -20,7 +21,7 @@ SETPOINT = 50e3
 @pytest.mark.parametrize("ch", [1, 2, 3, 4])
 def test_step_meets_rise_overshoot_and_steady_error(ch):
     with board("avr", plant_config=rigs.plant_config("hold-pair")) as (emu, dev):
-        rigs.apply_settings(dev, rigs.settings("hold-pair"))
+        apply_settings(dev, rigs.settings("hold-pair"))
         emu.wait_emulated(1.0)
         result = run_step(emu, dev, ch, SETPOINT, duration=4.0, steady=1.5)
         status = dev.status()

@@ -64,12 +64,13 @@ def _raw_simavr_speed(seconds: float = 2.0) -> float:
 def _step(rig: str | None) -> tuple[float, float, float]:
     from ..client import Device
     from ..emulator import Emulator, rigs
+    from ..settings_file import apply_settings
     from ..emulator.step_response import run_step
     cfg = rigs.plant_config(rig) if rig else None
     with Emulator(backend="native", speed="max", plant_config=cfg) as emu:
         with Device.open(emu.port, timeout=30) as dev:
             if rig:
-                rigs.apply_settings(dev, rigs.settings(rig))
+                apply_settings(dev, rigs.settings(rig))
             dev.clear_faults()
             emu.wait_emulated(1.0)
             r = run_step(emu, dev, 1, 50e3, duration=4.0, steady=1.5)

@@ -1,7 +1,6 @@
 """Rig presets for the emulated board: a plant config (TOML) plus the firmware settings that go with it."""
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from ...errors import SoftgripError
@@ -18,23 +17,8 @@ def plant_config(name: str):
     return PlantConfig.load(str(path))
 
 
-# The firmware settings of rig `name` as {setting: value}.
-def settings(name: str) -> dict[str, float]:
+# The firmware settings of rig `name` as {setting: value} (softgrip.settings_file format); {} when it has none.
+def settings(name: str) -> dict:
+    from ...settings_file import read_settings
     path = RIGS / f"{name}.settings.toml"
-    if not path.exists():
-        return {}
-    with open(path, "rb") as f:
-        return {k: float(v) for k, v in tomllib.load(f).items()}
-
-
-# Writes settings into the board's RAM (every channel for per-channel settings).
-def apply_settings(dev, values: dict[str, float]) -> None:
-    from ... import protocol as P
-    for name, value in values.items():
-        if name not in P.SETTINGS:
-            raise SoftgripError(f"unknown setting {name!r} in rig settings")
-        if P.SETTINGS[name].per_channel:
-            for ch in range(1, dev.channels + 1):
-                dev.set_setting(name, value, ch)
-        else:
-            dev.set_setting(name, value)
+    return read_settings(path) if path.exists() else {}

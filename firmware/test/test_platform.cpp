@@ -101,6 +101,9 @@ uint16_t adc_raw(uint8_t index) {
 
 void set_valve(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.valve[ch] = on; }
 void set_exhaust(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.exhaust[ch] = on; }
+void set_coils(uint8_t supply, uint8_t exhaust) {
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) set_valve(c, (supply >> c) & 1), set_exhaust(c, (exhaust >> c) & 1);
+}
 void set_pump(uint8_t duty) { out.pump = duty; }
 void set_led(bool on) { out.led = on; }
 bool estop_input() { return estop_pressed; }

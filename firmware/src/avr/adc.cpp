@@ -22,37 +22,82 @@ __attribute__((always_inline)) static inline uint8_t slot_of(uint8_t input) {
   if (input >= 8 && input < 8 + SG_CHANNELS) return (uint8_t)(N_LOW + input - 8);
   return 0xFF;
 }
-static uint8_t current;      // input being converted
+static uint8_t slot2;        // byte offset in samples of the input being converted
 static uint8_t position;     // 0..SG_CHANNELS-1: pressure inputs; SG_CHANNELS: the extra slot
 static uint8_t extra;        // which extra input the extra slot converts next
 
-// ADC input of extra slot k.
-__attribute__((always_inline)) static inline uint8_t extra_input(uint8_t k) {
-  if (SG_CHANNELS <= 4) return k == 0 ? SG_ADC_SUPPLY : (uint8_t)SG_ADC_POT(k - 1);
-  return (uint8_t)SG_ADC_POT(k);
-}
+// Extra slot k: with <= 4 channels k = 0 is the supply (A4, slot 4) and k >= 1 pot k - 1 (A8 + k - 1, slot 4 + k);
+// with more channels pot k (A8 + k, slot SG_CHANNELS + k).
+static constexpr uint8_t EXTRA_SLOT0 = SG_CHANNELS <= 4 ? 4 : SG_CHANNELS;
+static constexpr uint8_t EXTRA_MUX0 = SG_CHANNELS <= 4 ? 0xFF : 0;  // ADMUX low bits of pot k are k + this
+static_assert(N_LOW + SG_CHANNELS == EXTRA_SLOT0 + N_EXTRA, "extra slots follow the pressure slots");
+static_assert(SG_ADC_SUPPLY == 4 && SG_ADC_POT(0) == 8 && SG_ADC_PRESSURE(1) == 1, "the ISR assumes this pin map");
 
-// Selects input and starts its conversion.
-__attribute__((always_inline)) static inline void start_conversion(uint8_t input) {
-  current = input;
-  ADMUX = (uint8_t)(_BV(REFS0) | (input & 0x07));
-  if (input & 0x08) ADCSRB |= _BV(MUX5); else ADCSRB &= (uint8_t)~_BV(MUX5);
-  ADCSRA |= _BV(ADSC);
-}
-
-ISR(ADC_vect) {
-  uint8_t lo = ADCL;  // ADCL first: it locks ADCH until ADCH is read
-  uint8_t hi = ADCH;
-  samples[slot_of(current)] = (uint16_t)(lo | ((uint16_t)hi << 8));
-  uint8_t next;
-  if (++position > SG_CHANNELS) position = 0;
-  if (position < SG_CHANNELS) {
-    next = (uint8_t)SG_ADC_PRESSURE(position);
-  } else {
-    next = extra_input(extra);
-    if (++extra >= N_EXTRA) extra = 0;
-  }
-  start_conversion(next);
+// Stores the conversion, selects the next input of the round robin and starts it. Hand-written: it lands in the
+// control tick's window 2 to 3 times per tick, and the compiler's version took about twice the cycles.
+ISR(ADC_vect, ISR_NAKED) {
+  asm volatile(
+      "push r24\n\t"
+      "in r24, __SREG__\n\t"
+      "push r24\n\t"
+      "push r25\n\t"
+      "push r30\n\t"
+      "push r31\n\t"
+      "lds r30, %[slot2]\n\t"
+      "ldi r31, 0\n\t"
+      "subi r30, lo8(-(%[samples]))\n\t"
+      "sbci r31, hi8(-(%[samples]))\n\t"
+      "lds r24, %[adcl]\n\t"  // ADCL first: it locks ADCH until ADCH is read
+      "lds r25, %[adch]\n\t"
+      "st Z, r24\n\t"
+      "std Z+1, r25\n\t"
+      "lds r24, %[pos]\n\t"
+      "inc r24\n\t"
+      "cpi r24, %[ch] + 1\n\t"
+      "brlo 1f\n\t"
+      "clr r24\n\t"
+      "1: sts %[pos], r24\n\t"
+      "cpi r24, %[ch]\n\t"
+      "brsh 2f\n\t"
+      "mov r25, r24\n\t"  // pressure input `position`: slot = input
+      "lsl r24\n\t"
+      "sts %[slot2], r24\n\t"
+      "clr r24\n\t"
+      "rjmp 4f\n\t"
+      "2: lds r25, %[extra]\n\t"  // extra slot k
+      "mov r24, r25\n\t"
+      "inc r24\n\t"
+      "cpi r24, %[nextra]\n\t"
+      "brlo 3f\n\t"
+      "clr r24\n\t"
+      "3: sts %[extra], r24\n\t"
+      "mov r24, r25\n\t"
+      "subi r24, lo8(-(%[slot0]))\n\t"
+      "lsl r24\n\t"
+      "sts %[slot2], r24\n\t"
+      "ldi r24, %[mux5]\n\t"
+      "subi r25, lo8(-(%[mux0]))\n\t"  // ADMUX bits of pot k (<= 4 channels: k - 1; k = 0 is the supply, A4)
+      "brcc 4f\n\t"
+      "ldi r25, 4\n\t"
+      "clr r24\n\t"
+      "4: sts %[adcsrb], r24\n\t"
+      "ori r25, %[refs]\n\t"
+      "sts %[admux], r25\n\t"
+      "lds r24, %[adcsra]\n\t"
+      "ori r24, %[adsc]\n\t"
+      "sts %[adcsra], r24\n\t"
+      "pop r31\n\t"
+      "pop r30\n\t"
+      "pop r25\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "reti\n\t" ::[slot2] "i"(&slot2),
+      [samples] "i"(samples), [adcl] "n"(_SFR_MEM_ADDR(ADCL)), [adch] "n"(_SFR_MEM_ADDR(ADCH)), [pos] "i"(&position),
+      [extra] "i"(&extra), [ch] "n"(SG_CHANNELS), [nextra] "n"(N_EXTRA), [slot0] "n"(EXTRA_SLOT0),
+      [mux5] "n"(_BV(MUX5)), [mux0] "n"(EXTRA_MUX0), [adcsrb] "n"(_SFR_MEM_ADDR(ADCSRB)),
+      [refs] "n"(_BV(REFS0)), [admux] "n"(_SFR_MEM_ADDR(ADMUX)), [adcsra] "n"(_SFR_MEM_ADDR(ADCSRA)),
+      [adsc] "n"(_BV(ADSC)));
 }
 
 namespace board_detail {
@@ -63,7 +108,9 @@ void adc_init() {
   ADCSRA = _BV(ADEN) | _BV(ADIE) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
   position = 0;
   extra = 0;
-  start_conversion(SG_ADC_PRESSURE(0));
+  slot2 = 0;
+  ADMUX = (uint8_t)(_BV(REFS0) | SG_ADC_PRESSURE(0));
+  ADCSRA |= _BV(ADSC);
 }
 }  // namespace board_detail
 

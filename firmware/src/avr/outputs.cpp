@@ -42,6 +42,12 @@ void set_exhaust(uint8_t ch, bool on) {
   if (on) SG_EXHAUST_PORT |= (uint8_t)(1u << ch); else SG_EXHAUST_PORT &= (uint8_t)~(1u << ch);
 }
 
+// Every channel's supply and exhaust coils (only the main loop writes these ports: no interrupt-disable needed).
+void set_coils(uint8_t supply, uint8_t exhaust) {
+  SG_VALVE_PORT = (uint8_t)((SG_VALVE_PORT & (uint8_t)~CH_MASK) | (supply & CH_MASK));
+  SG_EXHAUST_PORT = (uint8_t)((SG_EXHAUST_PORT & (uint8_t)~CH_MASK) | (exhaust & CH_MASK));
+}
+
 // Pump duty 0..255 (0 disconnects OC2A so fast PWM's one-count glitch at OCR2A = 0 never reaches the gate).
 void set_pump(uint8_t duty) {
   if (duty == 0) {

@@ -85,10 +85,10 @@ __attribute__((noinline)) void tick() {
   platform::tick_marker(true);
   systick::advance();
   sensors::tick();
-  safety::tick(systick::ticks(), platform::estop_input());
+  safety::tick(platform::estop_input());
   bool demand = channel::tick();
   bool inhibit = safety::latched() || (safety::faults() & (1u << proto::Fault::SUPPLY_SENSOR));
-  pump::tick(systick::ticks(), demand, inhibit);
+  pump::tick(demand, inhibit);
   telemetry::tick();
   led();
   platform::watchdog_kick();

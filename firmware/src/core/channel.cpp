@@ -13,27 +13,29 @@ namespace channel {
 using namespace proto;
 using valve::DUTY_FULL;
 
-enum Flag : uint8_t { BB_FILL = 1, BB_VENT = 2, BB_MASK = 3, CLIPPED = 4, STARTED = 8 };
+enum Flag : uint8_t { BB_FILL = 1, BB_VENT = 2, BB_MASK = 3, CLIPPED = 4 };
+// (Whether the controller has run since the mode changed is pid.flags & pid::DERIVATIVE.)
 
-// Everything one channel's tick touches, in one place (one struct: the tick walks it with one pointer).
+// Everything one channel's tick touches, in one place (one struct: the tick walks it with one pointer). The
+// fields the tick reads come first: the AVR reaches 63 bytes past a pointer without extra instructions.
 struct State {
   uint32_t sp;          // active setpoint: Q6 counts << 16 (rate-limited / trajectory)
-  int32_t integral;     // PID integrator, duty Q14
-  int32_t target_pa;    // commanded setpoint (PID, BANGBANG), Pa, after the clip: what is reported
-  uint16_t target;      // the same in Q6 counts
+  pid::Loop pid;        // integrator, output (-10000 exhaust fully open .. 10000 supply fully open; DUTY: the
+                        // duty), the fixed-point gains (from the settings, by configure())
+  uint8_t mode;
+  uint8_t flags;
+  uint16_t target;      // commanded setpoint (PID, BANGBANG) in Q6 counts
+  // Fixed-point constants derived from the settings by configure().
+  uint16_t p_max;       // count of p_max
+  uint16_t zero;        // count of 0 Pa (the lowest setpoint), cached: the tick needs it every tick
+  valve::Driver supply;
+  valve::Driver exhaust;
   union {
     uint32_t step;      // PID: rate limit per tick (Q6 counts << 16, 0 = none); BANGBANG: half band (counts)
     trajectory::Play play;
   } u;
-  int16_t out;          // controller output: -10000 (exhaust fully open) .. 10000 (supply fully open); DUTY: the duty
-  uint8_t mode;
-  uint8_t flags;
-  valve::Driver supply;
-  valve::Driver exhaust;
-  // Fixed-point constants derived from the settings by configure().
-  pid::Gains gains;
-  uint16_t p_max;       // count of p_max
-  uint16_t zero;        // count of 0 Pa (the lowest setpoint), cached: the tick needs it every tick
+  int32_t target_pa;    // the commanded setpoint in Pa, after the clip: what is reported
+  uint8_t ch;           // this channel's number (the tick walks the states by pointer)
 };
 
 static State st[cfg::CHANNELS];
@@ -47,15 +49,17 @@ void reset_all() {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
     State& s = st[c];
     s.sp = 0;
-    s.integral = 0;
+    s.pid.integral = 0;
     s.target_pa = 0;
     s.target = sensors::zero_count(c);
     s.u.step = 0;
     s.supply.reset();
     s.exhaust.reset();
-    s.out = 0;
+    s.pid.out = 0;
     s.mode = Mode::VENT;
     s.flags = 0;
+    s.pid.flags = exhaust_fitted ? pid::BIDIRECTIONAL : 0;
+    s.ch = c;
   }
 }
 
@@ -90,10 +94,11 @@ void configure() {
   float dt = 1.0f / cfg::TICK_HZ;
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
     State& d = st[c];
-    d.gains = pid::make(settings::get(Setting::KP, c), settings::get(Setting::KI, c), settings::get(Setting::KD, c),
+    d.pid.gains = pid::make(settings::get(Setting::KP, c), settings::get(Setting::KI, c), settings::get(Setting::KD, c),
                         settings::get(Setting::KFF, c), sensors::pa_per_count(c), dt);
     d.p_max = sensors::count_for_pa(c, settings::get(Setting::P_MAX, c));
-    d.zero = sensors::zero_count(c);
+    d.zero = d.pid.zero = sensors::zero_count(c);
+    d.pid.flags = (uint8_t)((d.pid.flags & pid::DERIVATIVE) | (exhaust_fitted ? pid::BIDIRECTIONAL : 0));
     State& s = d;
     if (s.target_pa > settings::get(Setting::P_MAX, c)) {
       set_target(c, (float)s.target_pa);
@@ -111,11 +116,12 @@ uint8_t mode(uint8_t ch) { return st[ch].mode; }
 void set_mode(uint8_t ch, uint8_t m) {
   State& s = st[ch];
   if (m != s.mode) {
-    s.integral = 0;
-    s.flags &= (uint8_t)~(STARTED | BB_MASK);  // also restarts the rate limiter from the measured pressure
+    s.pid.integral = 0;
+    s.flags &= (uint8_t)~BB_MASK;
+    s.pid.flags &= (uint8_t)~pid::DERIVATIVE;  // also restarts the rate limiter from the measured pressure
   }
   s.mode = m;
-  if (m == Mode::VENT) s.out = 0;
+  if (m == Mode::VENT) s.pid.out = 0;
   configure_step(ch);
 }
 
@@ -128,7 +134,7 @@ void set_pressure(uint8_t ch, float pa) {
 // Open-loop duty.
 void set_duty(uint8_t ch, uint16_t d) {
   set_mode(ch, Mode::DUTY);
-  st[ch].out = (int16_t)d;
+  st[ch].pid.out = (int16_t)d;
 }
 
 // Bang-bang around a setpoint; the band becomes the channel's `band` setting (RAM; SAVE_SETTINGS persists it).
@@ -162,134 +168,139 @@ bool next_segment_ready(uint8_t ch) { return st[ch].mode == Mode::TRAJECTORY && 
 // Forces VENT.
 void force_vent(uint8_t ch) { set_mode(ch, Mode::VENT); }
 
-// a - b saturated to int16, in 16-bit arithmetic (no widening to 32 bits).
-static inline int16_t diff_sat16(uint16_t a, uint16_t b) {
-  if (a >= b) {
-    uint16_t d = (uint16_t)(a - b);
-    return d > 32767u ? (int16_t)32767 : (int16_t)d;
-  }
-  uint16_t d = (uint16_t)(b - a);
-  return d >= 32768u ? (int16_t)-32768 : (int16_t)-(int16_t)d;
+// PID update of channel state s towards count sp from the filtered reading h.
+__attribute__((always_inline)) static inline void run_pid(State& s, uint16_t sp, const sensors::detail::Hot& h) {
+  pid::update(s.pid, sp, (uint16_t)(h.y >> 8), h.dy);
 }
 
-// PID update of channel c towards count sp from the filtered reading y.
-__attribute__((always_inline)) static inline void run_pid(uint8_t c, State& s, uint16_t sp, uint16_t y) {
-  const State& d = s;
-  uint16_t ff = 0;
-  if (d.gains.m[pid::KFF]) {
+// The rate-limited setpoint of channel state s this tick (a call of its own: its 32-bit values would cost the
+// unlimited path saved registers).
+__attribute__((noinline)) static uint16_t ramp(State& s, uint16_t y) {
+  uint32_t step = s.u.step;
+  uint16_t target = s.target;
+  uint32_t sp = s.sp;
+  if (!(s.pid.flags & pid::DERIVATIVE)) {  // first step since the mode changed: ramp from the finger
     uint16_t zero = s.zero;
-    if (sp > zero) ff = (uint16_t)(sp - zero);
+    uint16_t from = y < zero ? zero : y > s.p_max ? s.p_max : y;
+    sp = (uint32_t)from << 16;
   }
-  bool started = s.flags & STARTED;
-  s.out = pid::step(s.integral, d.gains, diff_sat16(sp, y), sensors::delta(c), ff, started, exhaust_fitted);
-  s.flags |= STARTED;
+  uint32_t t = (uint32_t)target << 16;
+  if (sp < t) {  // one step towards t, stopping at t (also when the sum wraps)
+    uint32_t n = sp + step;
+    sp = n < sp || n > t ? t : n;
+  } else if (sp > t) {
+    uint32_t n = sp - step;
+    sp = n > sp || n < t ? t : n;
+  }
+  s.sp = sp;
+  return (uint16_t)(sp >> 16);
 }
 
-// Channel c's control law for one tick.
-__attribute__((always_inline)) static inline void control(uint8_t c, State& s) {
-  uint16_t y = sensors::count(c);
+// PID setpoint of channel state s this tick: the commanded count, slew-limited when a rate limit is set.
+__attribute__((noinline)) static uint16_t pid_setpoint(State& s, uint16_t y) {
+  if (s.u.step != 0) return ramp(s, y);
+  uint16_t target = s.target;
+  s.sp = (uint32_t)target << 16;
+  return target;
+}
+
+// TRAJECTORY setpoint of channel state s this tick: the profile's, clipped to [0, p_max].
+__attribute__((noinline)) static uint16_t trajectory_setpoint(State& s) {
+  uint32_t sp32 = s.sp;  // in registers on the common path (boundary() takes the state's own)
+  if (trajectory::advance_fast(s.u.play, sp32)) {
+    s.sp = sp32;
+  } else {
+    trajectory::boundary(s.u.play, s.ch, s.sp);
+    sp32 = s.sp;
+  }
+  uint16_t sp = (uint16_t)(sp32 >> 16);
+  uint16_t zero = s.zero, pmax = s.p_max;
+  bool high = sp > pmax, low = sp < zero;
+  s.flags = (uint8_t)((s.flags & ~CLIPPED) | (high || low ? CLIPPED : 0));
+  return high ? pmax : low ? zero : sp;
+}
+
+// BANGBANG mode: fill below the band, stop (or vent) above it.
+__attribute__((noinline)) static void bangbang_mode(State& s, const sensors::detail::Hot& h) {
+  uint16_t y = (uint16_t)(h.y >> 8);
+  uint16_t sp = s.target, half = (uint16_t)s.u.step;
+  uint8_t b = s.flags & BB_MASK;
+  if ((int32_t)y < (int32_t)sp - half) {
+    b = BB_FILL;
+  } else if ((int32_t)y > (int32_t)sp + half) {
+    b = exhaust_fitted ? BB_VENT : 0;
+  } else if (exhaust_fitted && ((b == BB_FILL && y >= sp) || (b == BB_VENT && y <= sp))) {
+    b = 0;  // with a sealed exhaust, stop at the setpoint and hold inside the band
+  }
+  s.flags = (uint8_t)((s.flags & ~BB_MASK) | b);
+  s.pid.out = b == BB_FILL ? (int16_t)DUTY_FULL : b == BB_VENT ? -(int16_t)DUTY_FULL : 0;
+}
+
+// The control law of channel state s for one tick (filtered reading h): the closed-loop modes find their
+// setpoint in a call of their own, then the PID update runs from here.
+__attribute__((always_inline)) static inline void control(State& s, const sensors::detail::Hot& h) {
+  uint16_t sp;
   switch (s.mode) {
+    case Mode::PID:
+      sp = pid_setpoint(s, (uint16_t)(h.y >> 8));
+      break;
+    case Mode::TRAJECTORY:
+      sp = trajectory_setpoint(s);
+      break;
     case Mode::DUTY:
-      break;  // out holds the commanded duty
+      return;  // out holds the commanded duty
     case Mode::POT_DUTY:
-      s.out = (int16_t)sensors::pot_duty(c);
-      break;
-    case Mode::BANGBANG: {
-      uint16_t sp = s.target, half = (uint16_t)s.u.step;
-      uint8_t b = s.flags & BB_MASK;
-      if ((int32_t)y < (int32_t)sp - half) {
-        b = BB_FILL;
-      } else if ((int32_t)y > (int32_t)sp + half) {
-        b = exhaust_fitted ? BB_VENT : 0;
-      } else if (exhaust_fitted && ((b == BB_FILL && y >= sp) || (b == BB_VENT && y <= sp))) {
-        b = 0;  // with a sealed exhaust, stop at the setpoint and hold inside the band
-      }
-      s.flags = (uint8_t)((s.flags & ~BB_MASK) | b);
-      s.out = b == BB_FILL ? (int16_t)DUTY_FULL : b == BB_VENT ? -(int16_t)DUTY_FULL : 0;
-      break;
-    }
-    case Mode::PID: {
-      uint32_t target = (uint32_t)s.target << 16;
-      uint32_t step = s.u.step;
-      if (step == 0) {
-        s.sp = target;
-      } else {
-        if (!(s.flags & STARTED)) {  // ramp from the finger
-          uint16_t zero = s.zero;
-          uint16_t from = y < zero ? zero : y > s.p_max ? s.p_max : y;
-          s.sp = (uint32_t)from << 16;
-        }
-        uint32_t sp = s.sp;
-        if (sp < target) {
-          s.sp = target - sp > step ? sp + step : target;
-        } else if (sp > target) {
-          s.sp = sp - target > step ? sp - step : target;
-        }
-      }
-      run_pid(c, s, (uint16_t)(s.sp >> 16), y);
-      break;
-    }
-    case Mode::TRAJECTORY: {
-      trajectory::advance(s.u.play, c, s.sp);
-      uint16_t sp = (uint16_t)(s.sp >> 16);
-      const State& d = s;
-      uint16_t zero = s.zero;
-      bool high = sp > d.p_max, low = sp < zero;
-      s.flags = (uint8_t)((s.flags & ~CLIPPED) | (high || low ? CLIPPED : 0));
-      run_pid(c, s, high ? d.p_max : low ? zero : sp, y);
-      break;
-    }
+      s.pid.out = (int16_t)sensors::pot_duty(s.ch);
+      return;
+    case Mode::BANGBANG:
+      bangbang_mode(s, h);
+      return;
     default:
-      s.out = 0;
-      break;
+      s.pid.out = 0;
+      return;
   }
+  run_pid(s, sp, h);
 }
 
-// Channel number of a one-bit mask (only on an output change).
-static uint8_t channel_of(uint8_t bit) {
-  uint8_t c = 0;
-  while (bit >>= 1) ++c;
-  return c;
-}
-
-// Steps both coil drivers of channel c (bit = 1 << c) one tick and writes the outputs that changed.
-__attribute__((always_inline)) static inline void drive(uint8_t bit, State& s) {
-  uint16_t supply_duty = s.mode == Mode::VENT || s.out <= 0 ? 0 : (uint16_t)s.out;
-  bool supply = s.supply.step(supply_duty);
-  bool exhaust = false;
-  if (exhaust_fitted) {
+// Steps the coil drivers of channel state s one tick (the exhaust one when pairs: exhaust valves fitted); returns
+// the supply coil (bit 0), the exhaust coil (bit 1) and whether the channel wants supply air (bit 2).
+__attribute__((always_inline)) static inline uint8_t drive(State& s, bool pairs) {
+  const uint8_t mode = s.mode;
+  const int16_t out = mode == Mode::VENT ? 0 : s.pid.out;
+  uint8_t r = s.supply.step(out <= 0 ? 0 : (uint16_t)out) ? 1 : 0;
+  if (pairs) {
     uint16_t exhaust_duty = 0;  // energised fraction of the exhaust coil (energised = sealed)
-    if (s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) {
+    if (mode == Mode::DUTY || mode == Mode::POT_DUTY) {
       exhaust_duty = s.supply.open() ? DUTY_FULL : 0;  // open loop: the pair behaves like one 3/2 valve
-    } else if (s.mode != Mode::VENT) {
-      exhaust_duty = (uint16_t)(DUTY_FULL - (s.out < 0 ? (uint16_t)(-s.out) : 0));
+    } else if (mode != Mode::VENT) {
+      exhaust_duty = (uint16_t)(DUTY_FULL - (out < 0 ? (uint16_t)(-out) : 0));
     }
-    exhaust = s.exhaust.step(exhaust_duty);
+    if (s.exhaust.step(exhaust_duty)) r |= 2;
   }
-  if (supply != ((supply_out & bit) != 0)) {  // outputs are written only when they change
-    supply_out ^= bit;
-    platform::set_valve(channel_of(bit), supply);
-  }
-  if (exhaust != ((exhaust_out & bit) != 0)) {
-    exhaust_out ^= bit;
-    platform::set_exhaust(channel_of(bit), exhaust);
-  }
+  if (s.supply.open() || out > 0) r |= 4;
+  return r;
 }
 
-// One control tick of every channel: control law, then coils, in one pass over the channel's state.
+// One control tick of every channel: control law, then coils; the coil outputs are written once, if they changed.
 __attribute__((noinline)) bool tick() {
   valve::begin_tick();
-  bool demand = false;
-  State* p = st;
-  uint8_t bit = 1;
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c, ++p, bit = (uint8_t)(bit << 1)) {
-    State& s = *p;
-    control(c, s);
-    drive(bit, s);
-    demand = demand || s.supply.open() || (s.mode != Mode::VENT && s.out > 0);
+  uint8_t coils = 0, supply = 0, exhaust = 0;
+  const sensors::detail::Hot* h = sensors::detail::hot;
+  for (State* p = st; p != st + cfg::CHANNELS; ++p, ++h) control(*p, *h);
+  const bool ex = exhaust_fitted;  // a local: not reloaded around every call
+  for (State* p = st + cfg::CHANNELS; p != st;) {  // a pass of its own, last channel first: it ends in bit c
+    uint8_t r = drive(*--p, ex);
+    supply = (uint8_t)((supply << 1) | (r & 1));
+    exhaust = (uint8_t)((exhaust << 1) | ((r >> 1) & 1));
+    coils |= r;
   }
   valve::end_tick();
-  return demand;
+  if (supply != supply_out || exhaust != exhaust_out) {
+    supply_out = supply;
+    exhaust_out = exhaust;
+    platform::set_coils(supply, exhaust);
+  }
+  return coils & 4;
 }
 
 // Measured (filtered) pressure.
@@ -324,7 +335,7 @@ int32_t setpoint_q8(uint8_t ch) {
 }
 
 // Supply-valve duty demanded.
-uint16_t duty(uint8_t ch) { return st[ch].mode == Mode::VENT || st[ch].out <= 0 ? 0 : (uint16_t)st[ch].out; }
+uint16_t duty(uint8_t ch) { return st[ch].mode == Mode::VENT || st[ch].pid.out <= 0 ? 0 : (uint16_t)st[ch].pid.out; }
 
 // True when the last setpoint was clipped.
 bool clipped(uint8_t ch) { return st[ch].flags & CLIPPED; }

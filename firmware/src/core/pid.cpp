@@ -17,18 +17,15 @@ Gains make(float kp, float ki, float kd, float kff, float pa_per_count, float dt
   const float unit = pa_per_count * (float)FULL * 16384.0f;  // duty Q14 per (1/Pa) per count
   const float v[4] = {kp * unit, ki * dt * unit, kd / dt * unit, kff * unit};
   Gains g;
-  g.scales = 0;
   for (uint8_t i = 0; i < 4; ++i) {
-    uint8_t s;
-    encode(v[i], g.m[i], s);
-    g.scales = (uint8_t)(g.scales | (s << (2 * i)));
+    encode(v[i], g.m[i], g.s[i]);
   }
   return g;
 }
 
 // Value of one gain.
 float value(const Gains& g, uint8_t i) {
-  uint8_t s = (uint8_t)((g.scales >> (2 * i)) & 3);
+  uint8_t s = g.s[i];
   float v = (float)g.m[i] * (1.0f / 256.0f);
   for (uint8_t k = 0; k < s; ++k) v *= 256.0f;
   return v;

@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "mul16.h"
+
 namespace pid {
 
 constexpr int32_t FULL = 10000;              // output: duty units, 10000 = 100 %
@@ -12,10 +14,10 @@ constexpr int32_t FULL_Q = FULL << 14;       // the output sum and the integrato
 constexpr int32_t TERM_MAX = 1L << 28;       // each term saturates at ~1.6 x full scale (sums stay in 31 bits)
 constexpr uint8_t KP = 0, KI = 1, KD = 2, KFF = 3;
 
-// Gains in duty Q14 per Q6 count: value of gain i = m[i] * 2^(8 * scale_i - 8), scale_i = (scales >> 2i) & 3.
+// Gains in duty Q14 per Q6 count: value of gain i = m[i] * 2^(8 * s[i] - 8).
 struct Gains {
-  uint16_t m[4];   // kp (per count of error), ki (per count per tick), kd (per count of change per tick), kff
-  uint8_t scales;  // 2 bits per gain
+  uint16_t m[4];  // kp (per count of error), ki (per count per tick), kd (per count of change per tick), kff
+  uint8_t s[4];   // scale code 0..3 of each (a byte each: no unpacking in the tick)
 };
 
 // Gains from the SI settings: kp [1/Pa], ki [1/(Pa s)], kd [s/Pa], kff [1/Pa]; pa_per_count = pascals per Q6
@@ -38,7 +40,7 @@ inline int32_t sat(int32_t p) {
 
 // e * m * 2^(8s - 8), saturated: one 16x16 multiply, then a byte shift.
 __attribute__((always_inline)) inline int32_t mul_sat(int16_t e, uint16_t m, uint8_t s) {
-  int32_t p = (int32_t)e * m;  // |p| < 2^31
+  int32_t p = mul16::su(e, m);  // |p| < 2^31
   if (s == 0) return p >> 8;   // |p| / 256 < 2^23
   if (s == 1) return sat(p);
   if (s == 2) return p >= (TERM_MAX >> 8) ? TERM_MAX : p <= -(TERM_MAX >> 8) ? -TERM_MAX : p * 256;
@@ -47,7 +49,7 @@ __attribute__((always_inline)) inline int32_t mul_sat(int16_t e, uint16_t m, uin
 
 // a * m * 2^(8s - 8) for a >= 0, saturated.
 __attribute__((always_inline)) inline int32_t mul_sat_u(uint16_t a, uint16_t m, uint8_t s) {
-  uint32_t p = (uint32_t)a * m;
+  uint32_t p = mul16::uu(a, m);
   if (s == 0) return (int32_t)(p >> 8);
   if (s == 1) return p > (uint32_t)TERM_MAX ? TERM_MAX : (int32_t)p;
   if (s == 2) return p >= (uint32_t)(TERM_MAX >> 8) ? TERM_MAX : (int32_t)(p << 8);
@@ -55,26 +57,72 @@ __attribute__((always_inline)) inline int32_t mul_sat_u(uint16_t a, uint16_t m, 
 }
 
 // One PID update; the integrator only moves when that does not push a saturated output further.
-__attribute__((always_inline)) inline int16_t step(int32_t& integral, const Gains& g, int16_t e, int16_t dy, uint16_t ff, bool derivative,
-             bool bidirectional) {
-  const uint8_t sc = g.scales;
-  int32_t base = mul_sat(e, g.m[KP], (uint8_t)(sc & 3));                                  // |base| <= 3 TERM_MAX
-  if (derivative && g.m[KD]) base -= mul_sat(dy, g.m[KD], (uint8_t)((sc >> 4) & 3));
-  if (g.m[KFF]) base += mul_sat_u(ff, g.m[KFF], (uint8_t)(sc >> 6));
-  int32_t trial = integral;
-  if (g.m[KI]) trial += mul_sat(e, g.m[KI], (uint8_t)((sc >> 2) & 3));                     // |trial| <= FULL_Q + TERM_MAX
+__attribute__((always_inline)) inline int16_t step(int32_t& integral, const Gains& g, int16_t e, int16_t dy,
+                                                     uint16_t ff, bool derivative, bool bidirectional) {
+  int32_t base = mul_sat(e, g.m[KP], g.s[KP]);  // |base| <= 3 TERM_MAX
+  if (derivative && g.m[KD]) base -= mul_sat(dy, g.m[KD], g.s[KD]);
+  if (g.m[KFF]) base += mul_sat_u(ff, g.m[KFF], g.s[KFF]);
+  int32_t i = integral;
   const int32_t hi = FULL_Q, lo = bidirectional ? -FULL_Q : 0;
-  int32_t out = base + trial;
-  bool push_high = out > hi && e > 0;
-  bool push_low = out < lo && e < 0;
-  if (!push_high && !push_low) integral = trial;
+  if (g.m[KI] && e != 0) {  // e = 0 adds nothing
+    int32_t trial = i + mul_sat(e, g.m[KI], g.s[KI]);  // |trial| <= FULL_Q + TERM_MAX
+    int32_t sum = base + trial;
+    if (e > 0 ? sum <= hi : sum >= lo) i = trial;  // not while that pushes a saturated output further
+  }
   // Keep the integrator itself inside the output range so it recovers at once when the error changes sign.
-  if (integral > hi) integral = hi;
-  if (integral < lo) integral = lo;
-  out = base + integral;
+  if (i > hi) i = hi;
+  else if (i < lo) i = lo;
+  integral = i;
+  int32_t out = base + i;
   if (out > hi) out = hi;
   if (out < lo) out = lo;
-  return (int16_t)((out * 4 + 0x8000L) >> 16);  // Q14 -> units, rounded: out * 4 fits, then a byte shift
+  // Q14 -> units, rounded: (out + 2^13) >> 14 from the top 16 bits and 2 bits of the byte below (no shift loop).
+  uint32_t r = (uint32_t)(out + 0x2000L);
+  return (int16_t)(((uint16_t)(r >> 16) << 2) | ((uint8_t)(r >> 8) >> 6));
+}
+
+// One controller: its state and its constants, in the layout update_avr reads.
+struct Loop {
+  int32_t integral;  // duty Q14, kept inside the output range
+  int16_t out;       // last output, duty units (-FULL..FULL)
+  Gains gains;
+  uint16_t zero;     // count of 0 Pa: feed-forward acts on the setpoint above it
+  uint8_t flags;     // DERIVATIVE (set by every update: not on the first), BIDIRECTIONAL (output -FULL..FULL)
+};
+
+// a - b saturated to int16, in 16-bit arithmetic (no widening to 32 bits).
+inline int16_t diff_sat16(uint16_t a, uint16_t b) {
+  if (a >= b) {
+    uint16_t d = (uint16_t)(a - b);
+    return d > 32767u ? (int16_t)32767 : (int16_t)d;
+  }
+  uint16_t d = (uint16_t)(b - a);
+  return d >= 32768u ? (int16_t)-32768 : (int16_t)-(int16_t)d;
+}
+
+constexpr uint8_t DERIVATIVE = 1, BIDIRECTIONAL = 2;  // update() flags
+
+// One update of loop l towards count sp from the filtered reading y (dy: its change in the last tick), with
+// feed-forward on the setpoint above l.zero; the next one uses the derivative. The reference: the native builds
+// run it; the AVR runs update_avr (avr/pid_update.cpp), the same arithmetic.
+inline void update_c(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
+  uint16_t ff = sp > l.zero ? (uint16_t)(sp - l.zero) : 0;
+  l.out = step(l.integral, l.gains, diff_sat16(sp, y), dy, ff, l.flags & DERIVATIVE, l.flags & BIDIRECTIONAL);
+  l.flags |= DERIVATIVE;
+}
+
+#if defined(__AVR__)
+// update_c hand-written for the AVR (its arguments all travel in call-used registers).
+void update_avr(Loop* l, uint16_t sp, uint16_t y, int16_t dy);
+#endif
+
+// One update of loop l (see update_c).
+__attribute__((always_inline)) inline void update(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
+#if defined(__AVR__)
+  update_avr(&l, sp, y, dy);
+#else
+  update_c(l, sp, y, dy);
+#endif
 }
 
 }  // namespace pid

@@ -17,6 +17,9 @@ void adc_raw_block(uint16_t* dst, uint8_t n);
 void set_valve(uint8_t ch, bool on);
 // Drives channel `ch`'s optional 2/2 exhaust valve (true = energised: finger sealed from exhaust).
 void set_exhaust(uint8_t ch, bool on);
+// Drives every channel's supply and exhaust coils at once (bit c = channel c): set_valve and set_exhaust for all
+// channels, one write per port (the tick calls it once, when a coil changed).
+void set_coils(uint8_t supply, uint8_t exhaust);
 // Pump MOSFET duty, 0..255.
 void set_pump(uint8_t duty);
 // Status LED.

@@ -15,11 +15,13 @@ static uint32_t idle_ticks;
 static bool fitted;
 static uint8_t duty;
 static uint16_t on_below, off_above;  // supply thresholds as filtered readings, Q6 counts
+static uint8_t applied;               // duty last written to the platform (written only when it changes)
 
 // Pump off, idle timer expired.
 void reset() {
   on = false;
   idle_left = 0;
+  applied = 0;
   platform::set_pump(0);
 }
 
@@ -33,7 +35,7 @@ void configure() {
 }
 
 // One tick of pump control.
-void tick(uint32_t, bool demand, bool inhibit) {
+void tick(bool demand, bool inhibit) {
   if (demand) {
     idle_left = idle_ticks;
   } else if (idle_left > 0) {
@@ -49,7 +51,11 @@ void tick(uint32_t, bool demand, bool inhibit) {
     if (q < on_below) on = true;
     if (q > off_above) on = false;
   }
-  platform::set_pump(on ? duty : 0);
+  uint8_t d = on ? duty : 0;
+  if (d != applied) {
+    applied = d;
+    platform::set_pump(d);
+  }
 }
 
 // True while the pump runs.

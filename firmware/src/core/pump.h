@@ -10,7 +10,7 @@ void reset();
 // Recomputes thresholds and the idle time from the settings.
 void configure();
 // One tick: decides and writes the pump output.
-void tick(uint32_t now, bool demand, bool inhibit);
+void tick(bool demand, bool inhibit);
 // True while the pump runs.
 bool running();
 

@@ -16,9 +16,13 @@ static constexpr uint8_t CH_LATCH = (1 << ChannelFault::SENSOR_LOW) | (1 << Chan
                                     (1 << ChannelFault::OVERPRESSURE);
 
 static uint16_t fault_bits;
-static uint8_t ch_faults[cfg::CHANNELS];
-static uint16_t over_count[cfg::CHANNELS];
-static uint16_t trip_c[cfg::CHANNELS];  // trip level as a filtered reading, Q6 counts
+// What the tick checks of one channel, in one place (the tick walks it with one pointer).
+struct Chan {
+  uint16_t trip_c;  // trip level as a filtered reading, Q6 counts
+  uint16_t over;    // ticks above it
+  uint8_t faults;   // latched ChannelFault bits
+};
+static Chan chan[cfg::CHANNELS];
 static uint16_t trip_ticks;
 static uint16_t link_timeout_ticks;
 static uint16_t since_rx;  // ticks since the last verified frame (saturates)
@@ -35,7 +39,7 @@ void reset(bool settings_defaulted, uint8_t reset_cause) {
   fault_bits = 0;
   if (settings_defaulted) fault_bits |= bit(Fault::SETTINGS_DEFAULTED);
   if (reset_cause & (1 << ResetCause::WATCHDOG)) fault_bits |= bit(Fault::WATCHDOG_RESET);
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) ch_faults[c] = 0, over_count[c] = 0;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) chan[c].faults = 0, chan[c].over = 0;
   estop_count = 0;
   session = false;
   since_rx = 0;
@@ -45,7 +49,7 @@ void reset(bool settings_defaulted, uint8_t reset_cause) {
 // Recomputes trip thresholds and timeouts.
 void configure() {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
-    trip_c[c] = sensors::count_for_pa(c, settings::get(Setting::P_TRIP, c));
+    chan[c].trip_c = sensors::count_for_pa(c, settings::get(Setting::P_TRIP, c));
   }
   trip_ticks = (uint16_t)(settings::get(Setting::TRIP_TIME) * cfg::TICK_HZ + 0.5f);
   link_timeout_ticks = (uint16_t)(settings::get(Setting::LINK_TIMEOUT) * cfg::TICK_HZ + 0.5f);
@@ -53,7 +57,7 @@ void configure() {
 }
 
 // True when channel c's filtered reading is above its trip level.
-static bool over_trip(uint8_t c) { return sensors::count(c) > trip_c[c]; }
+static bool over_trip(uint8_t c) { return sensors::count(c) > chan[c].trip_c; }
 
 // Latches a fault bit.
 void trip(uint8_t b) {
@@ -64,7 +68,7 @@ void trip(uint8_t b) {
 }
 
 // One tick of supervision.
-__attribute__((noinline)) void tick(uint32_t, bool estop_pressed) {
+__attribute__((noinline)) void tick(bool estop_pressed) {
   if (estop_pressed) {
     if (estop_count < 255) ++estop_count;
     if (estop_count >= cfg::ESTOP_PERSIST && !(fault_bits & bit(Fault::ESTOP_INPUT))) trip(Fault::ESTOP_INPUT);
@@ -80,30 +84,31 @@ __attribute__((noinline)) void tick(uint32_t, bool estop_pressed) {
     return;
   }
   const sensors::detail::Hot* h = sensors::detail::hot;
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c, ++h) {
-    uint8_t cf = ch_faults[c];
+  Chan* k = chan;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c, ++h, ++k) {
+    uint8_t cf = k->faults;
     if (h->rail) {  // rare: the reading is at a rail (the no-fault path skips the persistence check)
       uint8_t rail = sensors::rail_faults(c);
       if (rail & ~cf) {
         cf |= rail;
-        ch_faults[c] = cf;
+        k->faults = cf;
         fault_bits |= bit(Fault::SENSOR);
         channel::force_vent(c);
       }
     }
     if (cf & ((1 << ChannelFault::SENSOR_LOW) | (1 << ChannelFault::SENSOR_HIGH))) {
-      over_count[c] = 0;  // a channel with a bad sensor is already vented; its reading means nothing
+      k->over = 0;  // a channel with a bad sensor is already vented; its reading means nothing
       continue;
     }
-    if ((uint16_t)(h->y >> 8) > trip_c[c]) {  // over_trip(c), from the pointer already at hand
-      uint16_t n = over_count[c];
-      if (n < 0xFFFF) over_count[c] = ++n;
+    if ((uint16_t)(h->y >> 8) > k->trip_c) {  // over_trip(c), from the pointers already at hand
+      uint16_t n = k->over;
+      if (n < 0xFFFF) k->over = ++n;
       if (n > trip_ticks && !(cf & (1 << ChannelFault::OVERPRESSURE))) {
-        ch_faults[c] = (uint8_t)(cf | (1 << ChannelFault::OVERPRESSURE));
+        k->faults = (uint8_t)(cf | (1 << ChannelFault::OVERPRESSURE));
         trip(Fault::OVERPRESSURE);
       }
     } else {
-      over_count[c] = 0;
+      k->over = 0;
     }
   }
   if (supply_fitted && h->rail && sensors::rail_faults(sensors::SUPPLY)) fault_bits |= bit(Fault::SUPPLY_SENSOR);
@@ -129,11 +134,11 @@ bool latched() { return (fault_bits & LATCH) != 0; }
 
 // Channel fault bits.
 uint8_t channel_faults(uint8_t ch) {
-  return (uint8_t)(ch_faults[ch] | (channel::clipped(ch) ? 1 << ChannelFault::SETPOINT_CLIPPED : 0));
+  return (uint8_t)(chan[ch].faults | (channel::clipped(ch) ? 1 << ChannelFault::SETPOINT_CLIPPED : 0));
 }
 
 // True when channel ch may not leave VENT.
-bool channel_blocked(uint8_t ch) { return (ch_faults[ch] & CH_LATCH) != 0; }
+bool channel_blocked(uint8_t ch) { return (chan[ch].faults & CH_LATCH) != 0; }
 
 // Releases every fault if no cause remains.
 uint8_t clear() {
@@ -144,7 +149,7 @@ uint8_t clear() {
   }
   if (supply_fitted && sensors::rail_faults(sensors::SUPPLY)) return Status::FAULT_LATCHED;
   fault_bits = 0;
-  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) ch_faults[c] = 0, over_count[c] = 0;
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) chan[c].faults = 0, chan[c].over = 0;
   return Status::OK;
 }
 

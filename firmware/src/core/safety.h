@@ -16,8 +16,8 @@ uint16_t latch_mask();
 void reset(bool settings_defaulted, uint8_t reset_cause);
 // Recomputes trip thresholds and timeouts from the settings.
 void configure();
-// One tick of supervision at tick now with the raw e-stop input.
-void tick(uint32_t now, bool estop_pressed);
+// One tick of supervision with the raw e-stop input.
+void tick(bool estop_pressed);
 // A verified frame arrived: feeds the link watchdog.
 void feed_link(uint32_t now);
 // Opens or closes the host session (opening arms the link watchdog).

@@ -1,6 +1,7 @@
 #include "sensors.h"
 
 #include "generated/protocol.h"
+#include "sensor_filter.h"
 #include "platform.h"
 #include "settings.h"
 
@@ -20,7 +21,6 @@ using namespace proto;
 constexpr uint8_t N = cfg::CHANNELS + 1;
 constexpr uint8_t N_INPUTS = cfg::CHANNELS <= 4 ? 5 : cfg::CHANNELS;  // inputs 0..N_INPUTS-1 hold every sensor
 static_assert(N_INPUTS > 4 && N_INPUTS >= cfg::CHANNELS, "the supply input (A4) and every channel are read");
-constexpr uint8_t RAIL_HIGH = 0x80;  // rail counter: bit 7 = the reading is at the high rail
 
 // Affine transfer of one sensor: count c (Q6) <-> pressure p, p = (c - c0) * g.
 struct Transfer {
@@ -107,46 +107,14 @@ void reset() {
   for (uint8_t s = 0; s < N; ++s) hot[s].rail = 0, hot[s].dy = 0;
 }
 
-// x * a for a 16-bit x and an 8-bit a: two 8x8 hardware multiplies (no library call), in the filter's width.
-static inline Filtered mul16x8(uint16_t x, uint8_t a) {
-  const uint8_t xl = (uint8_t)x, xh = (uint8_t)(x >> 8);
-  uint16_t lo = (uint16_t)((uint16_t)xl * (uint16_t)a);  // 8x8 -> 16 (both operands zero-extended bytes)
-  uint16_t hi = (uint16_t)((uint16_t)xh * (uint16_t)a);
-  return (Filtered)(lo + ((Filtered)hi << 8));
-}
-
-// Samples and filters every sensor: y += (x - y) * alpha in Q14 (16x8-bit multiply), rail counters.
+// Samples and filters every sensor (sensor_filter.h: y += (x - y) * alpha in Q14, rail counters).
 __attribute__((noinline)) void tick() {
-  const uint8_t a = primed ? alpha_q8 : 0;  // 0: take the reading as it is (priming, or no filtering)
-  const uint16_t low = raw_low, high = raw_high;
-  detail::Hot* h = hot;
-  uint16_t samples[N_INPUTS];
-  platform::adc_raw_block(samples, N_INPUTS);  // one interrupt-disable for every input, not one per sensor
-  for (uint8_t s = 0; s < N; ++s, ++h) {
-    uint16_t raw = samples[adc_input(s)];
-    if (raw > 1023) raw = 1023;
-    uint16_t x = (uint16_t)(((uint16_t)(uint8_t)(raw >> 2) << 8) | (uint8_t)((uint8_t)raw << 6));  // raw << 6, no loop
-    Filtered v = h->y;
-    uint16_t old = (uint16_t)(v >> 8);
-    if (a == 0) {
-      v = (Filtered)((uint32_t)x << 8);
-    } else if (x >= old) {
-      v = (Filtered)(v + mul16x8((uint16_t)(x - old), a));
-    } else {
-      v = (Filtered)(v - mul16x8((uint16_t)(old - x), a));
-    }
-    h->y = v;
-    h->dy = a == 0 && !primed ? 0 : (int16_t)((uint16_t)(v >> 8) - old);
-    uint8_t r = h->rail;
-    if (raw < low) {
-      r = (r & RAIL_HIGH) ? 1 : (uint8_t)(r < 127 ? r + 1 : r);
-    } else if (raw > high) {
-      r = (r & RAIL_HIGH) ? (uint8_t)(r < 255 ? r + 1 : r) : (uint8_t)(RAIL_HIGH | 1);
-    } else {
-      r = 0;
-    }
-    h->rail = r;
-  }
+  const bool prime = !primed;
+  const uint8_t a = prime ? 0 : alpha_q8;  // 0: take the reading as it is (priming, or no filtering)
+  static uint16_t raw[N > N_INPUTS ? N : N_INPUTS];  // static: no stack frame in the tick
+  platform::adc_raw_block(raw, N_INPUTS);  // one interrupt-disable for every input, not one per sensor
+  if (adc_input(SUPPLY) != SUPPLY) raw[SUPPLY] = raw[adc_input(SUPPLY)];  // sensor s reads raw[s]
+  filter(hot, raw, N, a, prime, raw_low, raw_high);
   primed = true;
 }
 

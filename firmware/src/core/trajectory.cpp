@@ -12,7 +12,7 @@ struct Point {
   int16_t p;       // pressure / PA_PER_LSB
 };
 
-constexpr uint8_t DONE = 1, FOREVER = 2, READY = 4, HELD = 8;
+constexpr uint8_t DONE = 1, FOREVER = 2, READY = 4, HELD = 8, ENDS = 16;  // advance() (trajectory.h) uses the numbers
 
 static Point points[cfg::CHANNELS][POINTS];
 static uint8_t n[cfg::CHANNELS];
@@ -73,23 +73,21 @@ static int32_t increment(uint16_t c0, uint16_t c1, uint16_t dt) {
   return down ? -(int32_t)q : (int32_t)q;
 }
 
+// The current segment of p.
+static inline Seg& now(Play& p) { return p.s[p.cur]; }
+static inline const Seg& now(const Play& p) { return p.s[p.cur]; }
+
 // Enters segment seg from count c0 (point `from`), el ticks already into it; end = count of point seg.
-static void enter(Play& p, uint8_t seg, uint16_t c0, uint16_t end, int32_t inc, uint16_t el, uint32_t& sp) {
-  p.seg = seg;
-  p.elapsed = el;
-  p.end_c = end;
-  p.inc = inc;
+static void enter(Play& p, uint8_t ch, uint8_t seg, uint16_t c0, uint16_t end, int32_t inc, uint16_t el,
+                  uint32_t& sp) {
+  Seg& c = now(p);
+  c.seg = seg;
+  c.left = (uint16_t)(points[ch][seg].dt_ms - el);
+  c.end_c = end;
+  c.inc = inc;
   p.flags &= (uint8_t)~(READY | HELD);
   sp = (uint32_t)c0 << 16;
   for (; el; --el) sp += (uint32_t)inc;  // el is 0, or 1 after a held boundary (never reaches the end: el < dt)
-}
-
-// Starts channel ch's profile.
-void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp) {
-  p.flags = loops == 0 ? FOREVER : 0;
-  p.loops_left = loops == 0 ? 0 : (uint16_t)(loops - 1);
-  uint16_t end = point_count(ch, 0);
-  enter(p, 0, start_c, end, increment(start_c, end, points[ch][0].dt_ms), 0, sp);  // dt 0: passed on the first advance
 }
 
 // Segment that follows the end of segment seg with el ticks left over: its index (seg) and start point (from);
@@ -111,56 +109,91 @@ static bool next_segment(const Play& p, uint8_t ch, uint8_t& seg, uint8_t& from,
 }
 
 // Count of point i, known without a conversion when it is the current segment's end.
-static uint16_t count_of(const Play& p, uint8_t ch, uint8_t i) { return i == p.seg ? p.end_c : point_count(ch, i); }
-
-// Main loop: prepares the segment after the current one.
-void prepare(Play& p, uint8_t ch) {
-  if (p.flags & (DONE | READY)) return;
-  uint8_t seg = p.seg, from;
-  uint16_t el = points[ch][seg].dt_ms, loops = p.loops_left;  // the boundary tick: no tick left over
-  if (!next_segment(p, ch, seg, from, el, loops)) return;     // the profile ends there: nothing to convert
-  p.next_seg = seg;
-  p.next_from = from;
-  p.next_from_c = count_of(p, ch, from);
-  p.next_end_c = point_count(ch, seg);
-  p.next_inc = increment(p.next_from_c, p.next_end_c, points[ch][seg].dt_ms);
-  p.flags |= READY;
+static uint16_t count_of(const Play& p, uint8_t ch, uint8_t i) {
+  return i == now(p).seg ? now(p).end_c : point_count(ch, i);
 }
 
-// Advances one tick: adds the increment inside a segment; at its end moves on (loops restart exactly one profile
-// duration later: no drift) and starts the next segment from the exact count of the point just reached, with the
-// values prepare() converted in the main loop (held for one tick when they are not ready yet).
-void advance(Play& p, uint8_t ch, uint32_t& sp) {
-  if (p.flags & DONE) return;
+// The profile ends at point from: holds its count.
+static void finish(Play& p, uint8_t ch, uint8_t from, uint32_t& sp) {
+  Seg& c = now(p);
+  p.flags |= DONE;
+  c.inc = 0;
+  sp = (uint32_t)count_of(p, ch, from) << 16;
+  c.seg = from;
+}
+
+// Starts channel ch's profile (a first point at 0 ms is passed here: the first tick is 1 ms into the profile).
+void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp) {
+  p.cur = 0;
+  p.flags = loops == 0 ? FOREVER : 0;
+  Seg& c = now(p);
+  c.loops_left = loops == 0 ? 0 : (uint16_t)(loops - 1);
+  uint16_t end = point_count(ch, 0);
+  enter(p, ch, 0, start_c, end, increment(start_c, end, points[ch][0].dt_ms), 0, sp);
+  if (c.left != 0) return;
+  uint8_t seg = 0, from;
+  uint16_t el = 0, lp = c.loops_left;
+  if (!next_segment(p, ch, seg, from, el, lp)) return finish(p, ch, from, sp);
+  c.loops_left = lp;
+  uint16_t c1 = point_count(ch, seg);
+  enter(p, ch, seg, end, c1, increment(end, c1, points[ch][seg].dt_ms), el, sp);
+}
+
+// Main loop: prepares the segment after the current one in the other slot.
+void prepare(Play& p, uint8_t ch) {
+  if (p.flags & (DONE | READY)) return;
+  const Seg& c = now(p);
+  Seg& nx = p.s[p.cur ^ 1];
+  uint8_t seg = c.seg, from;
+  uint16_t el = points[ch][seg].dt_ms, loops = c.loops_left;  // the boundary tick: no tick left over
+  bool more = next_segment(p, ch, seg, from, el, loops);
+  p.next_from = from;
+  p.next_from_c = count_of(p, ch, from);
+  if (!more) {  // the profile ends there: the next "segment" holds the last point
+    nx.seg = from;
+    nx.inc = 0;
+    nx.left = 0;
+    nx.end_c = p.next_from_c;
+    nx.loops_left = c.loops_left;
+    p.flags |= READY | ENDS;
+    return;
+  }
+  nx.seg = seg;
+  nx.end_c = point_count(ch, seg);
+  nx.left = points[ch][seg].dt_ms;
+  nx.loops_left = loops;
+  nx.inc = increment(p.next_from_c, nx.end_c, nx.left);
+  p.flags = (uint8_t)((p.flags & ~ENDS) | READY);
+}
+
+// A boundary advance() could not take from the prepared segment: moves on (loops restart exactly one profile
+// duration later: no drift) from the exact count of the point just reached, with the prepared segment when it
+// fits, holding the end point for one tick when it is not ready yet, converting the segment itself after that.
+__attribute__((noinline)) void boundary(Play& p, uint8_t ch, uint32_t& sp) {
   const Point* pts = points[ch];
-  uint16_t el = (uint16_t)(p.elapsed + 1);
-  uint8_t seg = p.seg, from;
-  if (el < pts[seg].dt_ms) {
-    p.elapsed = el;
-    sp += (uint32_t)p.inc;
-    return;
-  }
-  uint16_t loops = p.loops_left;
-  if (!next_segment(p, ch, seg, from, el, loops)) {
-    p.flags |= DONE;
-    p.inc = 0;
-    sp = (uint32_t)count_of(p, ch, from) << 16;
-    p.seg = from;
-    return;
-  }
-  bool ready = (p.flags & READY) && p.next_seg == seg && p.next_from == from;
+  Seg& c = now(p);
+  const Seg& nx = p.s[p.cur ^ 1];
+  uint8_t seg = c.seg, from;
+  uint16_t el = (uint16_t)(pts[seg].dt_ms - c.left + 1);  // ticks into segment seg, this one included
+  uint16_t loops = c.loops_left;
+  if (!next_segment(p, ch, seg, from, el, loops)) return finish(p, ch, from, sp);
+  bool ready = (p.flags & (READY | ENDS)) == READY && nx.seg == seg && p.next_from == from;
   if (!ready && !(p.flags & HELD)) {  // not prepared yet: hold the end point; the boundary is taken next tick
     p.flags |= HELD;
-    p.elapsed = (uint16_t)(p.elapsed + 1);
-    sp = (uint32_t)p.end_c << 16;
+    c.left = (uint16_t)(c.left - 1);
+    sp = (uint32_t)c.end_c << 16;
     return;
   }
-  p.loops_left = loops;
   if (ready) {
-    enter(p, seg, p.next_from_c, p.next_end_c, p.next_inc, el, sp);
+    uint16_t c0 = p.next_from_c, end = nx.end_c;
+    int32_t inc = nx.inc;
+    p.cur ^= 1;
+    now(p).loops_left = loops;
+    enter(p, ch, seg, c0, end, inc, el, sp);
   } else {  // slow path: the main loop has not run for two ticks
     uint16_t c0 = count_of(p, ch, from), end = point_count(ch, seg);
-    enter(p, seg, c0, end, increment(c0, end, pts[seg].dt_ms), el, sp);
+    c.loops_left = loops;
+    enter(p, ch, seg, c0, end, increment(c0, end, pts[seg].dt_ms), el, sp);
   }
 }
 

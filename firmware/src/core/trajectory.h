@@ -2,9 +2,10 @@
 // Points are stored compactly (time delta in ms as u16, pressure in 32 Pa units as i16: 4 B a point).
 // Playback runs in the 1 kHz tick in the sensor's count domain: each segment's end point in counts and its slope
 // as a Q16 increment per tick are prepared by the main loop (prepare(), outside the tick) as soon as the segment
-// before it starts, so at a boundary the tick only swaps in the prepared values; every other tick only adds the
-// increment. When the preparation has not run by the boundary, the tick holds the previous end point for one tick;
-// if it still has not run on the next tick, that tick converts the segment itself (the slow path).
+// before it starts (into the second of two segment slots), so at a boundary the tick only switches slots; every
+// other tick only counts down and adds the increment. When the preparation has not run by the boundary, the tick
+// holds the previous end point for one tick; if it still has not run on the next tick, that tick converts the
+// segment itself (the slow path).
 // The playback state (Play) lives in the channel's state.
 #pragma once
 #include <stdint.h>
@@ -19,20 +20,23 @@ constexpr int32_t PA_PER_LSB = 32;
 constexpr int32_t P_MIN = -32768L * PA_PER_LSB;
 constexpr int32_t P_MAX = 32767L * PA_PER_LSB;
 
-// Playback of one channel's profile.
-struct Play {
+// One segment of the playback.
+struct Seg {
   int32_t inc;          // setpoint change per tick, Q6 counts << 16
-  uint16_t elapsed;     // ticks into segment `seg`
+  uint16_t left;        // ticks to the end of the segment (its boundary is the tick on which left is 1)
   uint16_t loops_left;  // loops still to play after this one (forever: unused)
-  uint16_t end_c;       // count of point `seg` (the end of the current segment)
+  uint16_t end_c;       // count of point `seg` (the end of the segment)
   uint8_t seg;          // index of the point being approached (the last point once done)
-  uint8_t flags;        // DONE, FOREVER, READY (next_* hold the prepared segment), HELD (a boundary was held)
-  // The next segment, prepared by prepare() in the main loop.
-  int32_t next_inc;     // its increment
-  uint16_t next_from_c; // count it starts from (point next_from)
-  uint16_t next_end_c;  // count of its end point next_seg
-  uint8_t next_seg;
-  uint8_t next_from;
+};
+
+// Playback of one channel's profile: the current segment and the next one, which prepare() (main loop) fills in
+// as soon as the current one starts, so the boundary tick only switches `cur` over.
+struct Play {
+  uint8_t flags;         // DONE, FOREVER, READY (s[cur ^ 1] is prepared), HELD (a boundary was held), ENDS
+  uint8_t cur;           // index of the current segment in s
+  uint16_t next_from_c;  // count the next segment starts from: the setpoint on the boundary tick
+  Seg s[2];
+  uint8_t next_from;     // point the next segment starts from
 };
 
 // Forgets every channel's points.
@@ -51,8 +55,33 @@ bool startable(uint8_t ch);
 void start(Play& p, uint8_t ch, uint16_t start_c, uint16_t loops, uint32_t& sp);
 // Main loop: prepares the segment after the current one (end count and increment) if not done yet.
 void prepare(Play& p, uint8_t ch);
+// A boundary the main loop has not prepared (or one after a held tick): the general, slower step.
+void boundary(Play& p, uint8_t ch, uint32_t& sp);
+// advance() without its slow path: an add inside a segment, a switch to the prepared segment at a boundary;
+// false when the boundary needs boundary() (not prepared, or held).
+inline bool advance_fast(Play& p, uint32_t& sp) {
+  const uint8_t f = p.flags;
+  if (f & 1) return true;  // DONE
+  Seg& c = p.cur ? p.s[1] : p.s[0];
+  const uint16_t left = c.left;
+  if (left > 1) {
+    c.left = (uint16_t)(left - 1);
+    sp += (uint32_t)c.inc;
+    return true;
+  }
+  if (left == 1 && (f & (4 | 8)) == 4) {  // READY and not HELD: the boundary prepare() converted
+    sp = (uint32_t)p.next_from_c << 16;
+    p.cur ^= 1;
+    p.flags = (uint8_t)((f & ~4) | ((f & 16) ? 1 : 0));  // ENDS: the prepared "segment" holds the last point
+    return true;
+  }
+  return false;
+}
+
 // Advances the profile by one tick and updates the setpoint sp (once per tick while playing).
-void advance(Play& p, uint8_t ch, uint32_t& sp);
+inline void advance(Play& p, uint8_t ch, uint32_t& sp) {
+  if (!advance_fast(p, sp)) boundary(p, ch, sp);
+}
 // True when the profile finished its last loop and holds the last point.
 inline bool finished(const Play& p) { return p.flags & 1; }
 // True when the next segment is prepared (for tests).

@@ -25,6 +25,14 @@ void configure() {
   t.hit = (uint16_t)(settings::get(Setting::HIT_TIME) * cfg::TICK_HZ + 0.5f);
   t.hold_q = (uint16_t)(settings::get(Setting::HOLD_DUTY) * 256.0f + 0.5f);
   t.scale = (uint16_t)((float)t.period * (65536.0f / DUTY_FULL) + 0.5f);
+  derive(t);
+}
+
+// Fills in t's byte fields from the others.
+void derive(Timing& t) {
+  t.min8 = (uint8_t)(t.min_pulse > 255 ? 255 : t.min_pulse);
+  t.hit8 = (uint8_t)(t.hit > 255 ? 255 : t.hit);
+  t.hold8 = (uint8_t)(t.hit != 0 && t.hold_q < 256 ? t.hold_q : 0);
 }
 
 // Current timing.
@@ -42,17 +50,9 @@ uint16_t on_ticks_for(uint16_t duty, uint16_t period, uint16_t min_pulse) {
   return on;
 }
 
-// On-ticks from the configured timing: duty * period / DUTY_FULL as a multiply and a shift.
-uint16_t on_ticks_fast(uint16_t duty) {
-  if (duty > DUTY_FULL) duty = DUTY_FULL;
-  uint16_t on = (uint16_t)(((uint32_t)duty * t.scale + 0x8000u) >> 16);
-  if (on > t.period) on = t.period;
-  uint16_t min_pulse = t.min_pulse, period = t.period;
-  if (on > 0 && on < min_pulse) on = (on * 2 >= min_pulse) ? min_pulse : 0;
-  uint16_t off = (uint16_t)(period - on);
-  if (off > 0 && off < min_pulse) on = (off * 2 >= min_pulse) ? (uint16_t)(period - min_pulse) : period;
-  return on;
-}
+// Latches the on-time of the period starting now (on_ticks_fast gives 0 for duty 0 and the whole period from full
+// duty on).
+void Driver::latch(uint16_t duty) { on_ticks_ = on_ticks_fast(duty); }
 
 // Coil off.
 void Driver::reset() {

@@ -3,6 +3,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "mul16.h"
+
 namespace valve {
 
 constexpr uint16_t DUTY_FULL = 10000;  // duty units: 0..10000 = 0..100 %
@@ -14,7 +16,14 @@ struct Timing {
   uint16_t hit;         // hit-and-hold: full-drive ticks after switching on (0 = off)
   uint16_t hold_q;      // hold duty, 0..256 (256 = full drive)
   uint16_t scale;       // period * 65536 / DUTY_FULL (<= 6554): on-ticks = duty * scale >> 16, no division
+  // The same, as the drivers' byte compares use them (derive()): a coil's tick counter never passes 127.
+  uint8_t min8;         // min_pulse, at most 255
+  uint8_t hit8;         // hit, at most 255
+  uint8_t hold8;        // hold_q while the hold duty is chopped (hit > 0 and hold_q < 256), else 0
 };
+
+// Fills in t's byte fields from the others.
+void derive(Timing& t);
 
 // Recomputes the timing from the settings.
 void configure();
@@ -32,8 +41,19 @@ extern Timing t;        // shared timing (valve_pwm.cpp)
 extern uint16_t phase;  // position in the PWM period, shared by every coil
 }  // namespace detail
 
-// On-ticks for duty from the configured timing, with a multiply instead of a division (what the tick uses).
-uint16_t on_ticks_fast(uint16_t duty);
+// On-ticks for duty from the configured timing: duty * period / DUTY_FULL as a multiply and a shift, rounded so
+// no pulse is shorter than min_pulse (what the tick uses; inline: no call in the drivers).
+__attribute__((always_inline)) inline uint16_t on_ticks_fast(uint16_t duty) {
+  const Timing& t = detail::t;
+  if (duty > DUTY_FULL) duty = DUTY_FULL;
+  uint16_t on = (uint16_t)((mul16::uu(duty, t.scale) + 0x8000u) >> 16);
+  uint16_t min_pulse = t.min_pulse, period = t.period;
+  if (on > period) on = period;
+  if (on > 0 && on < min_pulse) on = (on * 2 >= min_pulse) ? min_pulse : 0;
+  uint16_t off = (uint16_t)(period - on);
+  if (off > 0 && off < min_pulse) on = (off * 2 >= min_pulse) ? (uint16_t)(period - min_pulse) : period;
+  return on;
+}
 
 // State machine of one coil.
 class Driver {
@@ -41,23 +61,45 @@ class Driver {
   // Coil off.
   void reset();
   // Advances one tick with the demanded energised fraction duty (0..DUTY_FULL); returns the coil drive.
-  __attribute__((always_inline)) inline bool step(uint16_t duty);
+  inline bool step(uint16_t duty);
+  // step() after the period's on-time is latched (step is latch then this on the native builds; the AVR runs
+  // step_avr, the same hand-written, checked by firmware/tools/kernel_check).
+  inline bool advance_c(uint16_t duty);
+  // Latches the on-time of the period starting now.
+  void latch(uint16_t duty);
   // True while the valve is (logically) open, regardless of hit-and-hold chopping.
   bool open() const { return on_; }
 
  private:
+  // (avr/valve_advance.cpp reads these at fixed offsets.)
   uint16_t on_ticks_;   // on-time of the current period
   uint8_t hold_acc_;    // hold-duty accumulator (sigma-delta, 0..255)
-  uint8_t since_ : 7;   // ticks since the last transition (saturates at 127 > min_pulse, hit)
-  uint8_t on_ : 1;
+  uint8_t since_;       // ticks since the last transition (saturates at 127 > min_pulse, hit)
+  bool on_;
 };
 
-// Advances one tick; returns the coil drive. Inline: it runs for every coil every tick.
+#if defined(__AVR__)
+// Driver::step hand-written for the AVR (avr/valve_advance.cpp; a call: inlined it costs the busy channel loop
+// more registers than the call does).
+bool step_avr(Driver* d, uint16_t duty);
+#endif
+
+// Advances one tick: latches the period's on-time at its start, then the state machine.
 inline bool Driver::step(uint16_t duty) {
+#if defined(__AVR__)
+  return step_avr(this, duty);
+#else
+  if (detail::phase == 0) latch(duty);
+  return advance_c(duty);
+#endif
+}
+
+// The coil state machine for one tick: 0 and full duty act at once, anything else follows the latched on-time;
+// no transition before min_pulse ticks; hit-and-hold chops the hold duty by a first-order sigma-delta.
+inline bool Driver::advance_c(uint16_t duty) {
   const Timing& t = detail::t;
   const uint16_t ph = detail::phase;
-  if (ph == 0) on_ticks_ = duty == 0 ? 0 : on_ticks_fast(duty);
-  bool want = duty == 0 ? false : duty >= DUTY_FULL ? true : ph < on_ticks_;  // 0 and full act at once
+  bool want = duty == 0 ? false : duty >= DUTY_FULL ? true : ph < on_ticks_;
   uint8_t since = since_;
   if (want != on_ && since >= t.min_pulse) {
     on_ = want;
@@ -68,7 +110,7 @@ inline bool Driver::step(uint16_t duty) {
   since_ = since;
   if (!on_) return false;
   if (t.hit == 0 || since <= t.hit || t.hold_q >= 256) return true;
-  uint16_t acc = (uint16_t)(hold_acc_ + t.hold_q);  // first-order sigma-delta: drive fraction = hold_q / 256
+  uint16_t acc = (uint16_t)(hold_acc_ + t.hold_q);  // drive fraction = hold_q / 256
   hold_acc_ = (uint8_t)acc;
   return acc >= 256;
 }

@@ -1,6 +1,7 @@
 // platform.h on the host: simulated time and pins for the native emulator backend.
 #include "platform.h"
 
+#include "config.h"
 #include "native_board.h"
 
 namespace platform {
@@ -17,6 +18,11 @@ void set_valve(uint8_t ch, bool on) {
 void set_exhaust(uint8_t ch, bool on) {
   uint8_t v = on ? (uint8_t)(board::s.exhaust | (1u << ch)) : (uint8_t)(board::s.exhaust & ~(1u << ch));
   if (v != board::s.exhaust) board::emit_port('C', board::s.exhaust = v);
+}
+
+void set_coils(uint8_t supply, uint8_t exhaust) {
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) set_valve(c, (supply >> c) & 1);
+  for (uint8_t c = 0; c < cfg::CHANNELS; ++c) set_exhaust(c, (exhaust >> c) & 1);
 }
 
 void set_pump(uint8_t duty) {

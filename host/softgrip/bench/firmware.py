@@ -107,16 +107,27 @@ def _tick_window(emu, seconds: float) -> tuple[float, int]:
     return mean, s1.tick_max_cycles
 
 
+# Heaviest per-channel path the firmware has, for the "all paths" scenarios: the hold rig (2/2 valve pairs: both
+# coil drivers per channel and the bidirectional output; supply sensor on A4: pump hysteresis), every PID term
+# non-zero (kp, ki, kd, kff), the setpoint rate limit on, hit-and-hold on (hold duty chopped every tick).
+HEAVY_SETTINGS = {"kd": 2.0e-8, "kff": 1.0e-6, "rate_limit": 5.0e3, "hit_time": 0.005, "hold_duty": 0.5}
+
+
 # Tick cycles of the AVR build with the plant: PID on 4 channels, then trajectories on 4 channels, telemetry 500 Hz.
-def tick_cycles(seconds: float = 3.0) -> dict[str, tuple[float, int]]:
+# heavy: the hold rig with HEAVY_SETTINGS (the PID ramps at rate_limit through the whole first window).
+def tick_cycles(seconds: float = 3.0, heavy: bool = False) -> dict[str, tuple[float, int]]:
     import numpy as np
 
     from ..client import Device
-    from ..emulator import Emulator
+    from ..emulator import Emulator, rigs
+    from ..settings_file import apply_settings
     out = {}
-    with Emulator(backend="avr", speed="max", step_us=1000.0) as emu:
+    plant_config = rigs.plant_config("hold-pair") if heavy else None
+    with Emulator(backend="avr", speed="max", step_us=1000.0, plant_config=plant_config) as emu:
         with Device.open(emu.port, timeout=30) as dev:
             dev.clear_faults()
+            if heavy:
+                apply_settings(dev, {**rigs.settings("hold-pair"), **HEAVY_SETTINGS})
             dev.set_pressure("all", 30e3)
             dev.set_telemetry_rate(500)
             emu.wait_emulated(1.0)
@@ -159,16 +170,20 @@ def run() -> list[Figure]:
                        note="line-rate bound; the emulator bench measures the lossless rate"))
     from ..emulator.backends import simavr_available
     if simavr_available():
-        tc = tick_cycles()
-        for key, label in (("pid", "4 ch PID tracking 30 kPa + telemetry 500 Hz"),
-                           ("trajectory", "4 ch 64-point trajectories + telemetry 500 Hz")):
-            mean, worst = tc[key]
-            figs.append(Figure(f"control tick mean, {label}", round(mean), "cycles", f"<= {TICK_BUDGET}",
-                               mean <= TICK_BUDGET, note=f"{100 * mean / TICK_PERIOD:.1f} % of the 16000-cycle tick; "
-                               "simavr GPIOR0 marker, sensors -> control -> valve PWM every channel every 1 ms"))
-            figs.append(Figure(f"control tick worst, {label}", worst, "cycles", f"<= {TICK_BUDGET}",
-                               worst <= TICK_BUDGET, note=f"{100 * worst / TICK_PERIOD:.1f} % of the tick"))
-        figs.append(Figure("STATUS tick_max after both states", int(tc["status_tick_max"][0]), "cycles",
-                           f"<= {TICK_BUDGET}", tc["status_tick_max"][0] <= TICK_BUDGET,
-                           note="the firmware's own TCNT1 measurement (includes boot and set-up ticks)"))
+        heavy_label = "heaviest paths"  # HEAVY_SETTINGS on the hold rig
+        for heavy in (False, True):
+            tc = tick_cycles(heavy=heavy)
+            extra = f", {heavy_label}" if heavy else ""
+            for key, label in (("pid", "4 ch PID tracking 30 kPa"), ("trajectory", "4 ch 64-point trajectories")):
+                label = f"{label}{extra} + telemetry 500 Hz"
+                mean, worst = tc[key]
+                figs.append(Figure(f"control tick mean, {label}", round(mean), "cycles", f"<= {TICK_BUDGET}",
+                                   mean <= TICK_BUDGET, note=f"{100 * mean / TICK_PERIOD:.1f} % of the 16000-cycle "
+                                   "tick; simavr GPIOR0 marker, sensors -> control -> valve PWM every channel every 1 ms"))
+                how = "; kp ki kd kff + rate limit, 2/2 pairs, hit-and-hold, supply sensor" if heavy else ""
+                figs.append(Figure(f"control tick worst, {label}", worst, "cycles", f"<= {TICK_BUDGET}",
+                                   worst <= TICK_BUDGET, note=f"{100 * worst / TICK_PERIOD:.1f} % of the tick{how}"))
+            figs.append(Figure(f"STATUS tick_max after both states{extra}", int(tc["status_tick_max"][0]), "cycles",
+                               f"<= {TICK_BUDGET}", tc["status_tick_max"][0] <= TICK_BUDGET,
+                               note="the firmware's own TCNT1 measurement (includes boot and set-up ticks)"))
     return figs

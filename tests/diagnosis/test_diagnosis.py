@@ -53,7 +53,7 @@ def test_sensor_offset_is_named_and_shrinks(cases):
     assert d.effects and d.effects[0] == "sensor_offset_gain", d.summary
     assert d.chosen.hold_rms < 0.3 * d.baseline.hold_rms
     js = d.to_dict()
-    assert js["schema"] == "softgrip-diagnosis/1" and js["chosen"]["effects"][0]["name"] == "sensor_offset_gain"
+    assert js["schema"] == "softgrip-diagnosis/2" and js["chosen"]["effects"][0]["name"] == "sensor_offset_gain"
     json.dumps(js)
 
 
@@ -75,7 +75,8 @@ def test_leak_is_named_on_its_channel(cases):
     ch = next(c for _, c, _ in case.effects)
     d = diagnose([fit], holdout=[hold])
     assert d.effects and d.effects[0] == "leak", d.summary
-    g = d.chosen.values[0]["conductance"]
+    v = d.chosen.values[0]
+    g = 2.0 * v["conductance"] + v["laminar"]       # both paths' flow per pascal near 100 kPa gauge
     assert int(np.argmax(g)) == ch, d.summary
     assert d.chosen.hold_rms < 0.5 * d.baseline.hold_rms
 

@@ -1,5 +1,6 @@
 """Issue 6's "done when": logs recorded from the emulated board (real firmware core, real client, pty) with an
-injected leak on channel 2; `softgrip diagnose fit.csv --holdout held.csv` must name the leak on channel 2."""
+injected leak on channel 2; `softgrip diagnose fit.csv --holdout held.csv` must name the leak on channel 2; and
+fault-free closed-loop (PID) logs must not be taken for a gap."""
 import json
 import subprocess
 import sys
@@ -44,7 +45,32 @@ def test_diagnose_names_the_injected_leak_on_channel_2(board_logs):
     d = json.loads(r.stdout)
     assert d["verdict"] in ("explained", "partly explained"), d["verdict"]
     assert d["effects"][0] == "leak", d["effects"]
-    g = d["chosen"]["effects"][0]["parameters"]["conductance"]["value"]
-    g = np.array([np.nan if v is None else v for v in g])
+    prm = d["chosen"]["effects"][0]["parameters"]
+    per = lambda name: np.array([np.nan if v is None else v for v in prm[name]["value"]])
+    g = 2.0 * per("conductance") + per("laminar")    # both paths' flow per pascal near 100 kPa gauge
     assert np.nanargmax(g) == 1, g                    # channel 2 (index 1)
     assert g[1] > 3 * np.nan_to_num(g[0]), g
+
+
+# Closed-loop pressure steps on channels 1 and 2 (the PID's duty changes every tick, the log holds every 5th).
+def pid_steps(name: str, levels) -> Experiment:
+    steps = []
+    for p, hold in levels:
+        steps += [Step("set", [1, 2], hold, pressure=p), Step("vent", [1, 2], 1.5)]
+    return Experiment(name, "PID steps for the diagnosis", 200.0, steps, {})
+
+
+def test_fault_free_pid_logs_show_no_significant_gap(tmp_path):
+    require_tool("g++", "g++")
+    require_tool("gcc", "gcc")
+    with Emulator(backend="native", speed="realtime") as emu:
+        with Device.open(emu.port, timeout=20.0) as dev:
+            fit = run_experiment(dev, pid_steps("fit", [(30e3, 3.0), (90e3, 3.0), (60e3, 3.0)]), tmp_path / "fit.csv",
+                                 progress=False)
+            held = run_experiment(dev, pid_steps("held", [(50e3, 3.0), (80e3, 3.0)]), tmp_path / "held.csv",
+                                  progress=False)
+    r = subprocess.run([sys.executable, "-m", "softgrip", "diagnose", str(fit), "--holdout", str(held), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["verdict"] == "no significant gap", (d["verdict"], d["baseline"], d["effects"])

@@ -55,7 +55,7 @@ def run_case(item) -> dict:
             shrink = significant(d.baseline, f)[1]
     return {"label": label, "kind": case.kind, "verdict": d.verdict, "confidence": d.confidence,
             "effects": d.effects, "top": d.ranking[0].names[0] if d.ranking else None, "gap": d.baseline.hold_rms,
-            "shrink_correct": shrink, "seconds": d.seconds}
+            "shrink_correct": shrink, "transfer": d.transfer, "seconds": d.seconds}
 
 
 # Scores a list of run_case results into figures and a printed confusion matrix.

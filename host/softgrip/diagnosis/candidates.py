@@ -57,7 +57,7 @@ def _tube(v, cfg):
 
 
 def _leak(v, cfg):
-    return {}, {"chamber.leak_conductance": v["conductance"]}
+    return {}, {"chamber.leak_conductance": v["conductance"], "chamber.laminar_leak": v["laminar"]}
 
 
 def _pump(v, cfg):
@@ -65,7 +65,8 @@ def _pump(v, cfg):
 
 
 def _polytropic(v, cfg):
-    return {"chamber.polytropic_index": v["index"]}, {}
+    return {}, {"chamber.polytropic_index": v["index"], "chamber.fast_index": v["fast_index"],
+                "chamber.thermal_rate": v["thermal_rate"]}
 
 
 # ---- output effects ------------------------------------------------------------------------------------
@@ -175,7 +176,7 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   "shorter than delay_on never opens the valve).", edits=_valve_timing,
                   # a dead time longer than the PWM's off-pulses keeps the valve open: flat ground for the
                   # gradient, so the fit starts from the best of a few dead-time pairs
-                  starts=tuple({"delay_on": a, "delay_off": b} for a in (v.delay_on, 8e-3)
+                  starts=tuple({"delay_on": a, "delay_off": b} for a in (v.delay_on, 8e-3, 12e-3)
                                for b in (6e-3, 12e-3, 20e-3))),
         Candidate("valve_flow", "valve", "plant",
                   (Param("supply_factor", "1", 0.15, 3.0, 1.0,
@@ -193,8 +194,11 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   "conductance from the bore and friction) in series with the valve.", edits=_tube),
         Candidate("leak", "chamber", "plant",
                   (Param("conductance", "m^3/(s Pa)", 0.0, 3e-9, 0.0,
-                         scale=1e-10, doc="ISO 6358 C of a leak to atmosphere"),),
-                  ("pressure", "angle", "supply"), "A leak from the chamber to atmosphere (orifice, b = 0.5).",
+                         scale=1e-10, doc="ISO 6358 C of a leak through an orifice (b = 0.5)"),
+                   Param("laminar", "m^3/(s Pa)", 0.0, 3e-9, 0.0,
+                         scale=1e-10, doc="ANR flow per pascal of a leak through a porous seam or capillary")),
+                  ("pressure", "angle", "supply"), "A leak from the chamber to atmosphere: an orifice (ISO 6358, "
+                  "b = 0.5) and a laminar path (flow proportional to the gauge pressure) in parallel.",
                   edits=_leak),
         Candidate("pump", "pump", "plant",
                   (Param("flow_factor", "1", 0.1, 3.0, 1.0, scope="global",
@@ -204,10 +208,18 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   ("pressure", "angle", "supply"), "Pump curve (linear flow-pressure line: free flow and dead-head "
                   "pressure) and so the supply droop under load.", edits=_pump),
         Candidate("polytropic", "chamber", "plant",
-                  (Param("index", "1", 1.0, 1.4, cfg.chamber.polytropic_index, scope="global",
-                         scale=0.1, doc="polytropic exponent of the chamber air"),),
-                  ("pressure", "angle", "supply"), "Polytropic exponent of filling and venting "
-                  "(1 isothermal, 1.4 adiabatic).", edits=_polytropic),
+                  (Param("index", "1", 1.0, 1.4, cfg.chamber.polytropic_index,
+                         scale=0.1, doc="polytropic index of slow changes (1 isothermal)"),
+                   Param("fast_index", "1", 1.0, 1.4, cfg.chamber.polytropic_index,
+                         scale=0.1, doc="polytropic index of quick changes (1.4 adiabatic)"),
+                   Param("thermal_rate", "1/s", 0.0, 20.0, cfg.chamber.thermal_rate,
+                         scale=0.5, doc="1 / thermal time constant of the air against the chamber walls")),
+                  ("pressure", "angle", "supply"), "Thermodynamics of the chamber air as a polytropic exponent that "
+                  "depends on the time scale: a quick change of density moves the pressure along fast_index, and "
+                  "the difference relaxes to the law of index at thermal_rate (0: the fast law alone).",
+                  edits=_polytropic,
+                  # from the neutral point thermal_rate has no gradient until the indices part
+                  starts=tuple({"index": 1.0, "fast_index": 1.4, "thermal_rate": r} for r in (0.25, 0.5, 2.0))),
         Candidate("creep", "finger mechanics", "output",
                   (Param("fraction", "1", 0.0, 0.6, 0.0,
                          scale=0.1, doc="long-term extra angle / instantaneous angle"),

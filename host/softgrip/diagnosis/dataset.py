@@ -26,12 +26,15 @@ SIGNALS = ("pressure", "angle", "supply")
 @dataclass
 class Nuisance:
     """What a log does not record but the replay needs: the soft-PWM phase per channel (ticks from the first
-    row to a period start) and the supply pressure (Pa gauge) when the log starts."""
+    row to a period start), the supply pressure (Pa gauge) when the log starts and, for closed-loop rows
+    (duty recomputed every tick, logged every few), whether the duty latched at a period start is better
+    rebuilt by holding the next row's value or by interpolating between rows."""
     phase: np.ndarray
     supply0: float = 0.0
+    interpolate: bool = False
 
     def key(self) -> tuple:
-        return tuple(int(x) for x in self.phase) + (round(float(self.supply0)),)
+        return tuple(int(x) for x in self.phase) + (round(float(self.supply0)), bool(self.interpolate))
 
     def same(self, other: "Nuisance") -> bool:
         return self.key() == other.key()
@@ -112,6 +115,7 @@ class Dataset:
                tuple(sorted((p, tuple(np.round(np.asarray(v, dtype=float), 15))) for p, v in ce.items())))
         raw = self._cache.get(key)
         if raw is None:
+            e.sim.set_shift(0, nu.interpolate)
             e.sim.set_phase(nu.phase)
             e.sim.supply0 = nu.supply0
             raw = e.sim.run(ge, {p: np.asarray(v, dtype=float) for p, v in ce.items()}, n_ticks)
@@ -192,8 +196,9 @@ class Dataset:
 
     # --- nuisance: PWM phase, initial supply, noise floor ---------------------------------------------
     # Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel
-    # (grid, then 1-tick refinement), then the initial supply pressure (grid, then Brent; kept at 0 unless
-    # that helps by more than 2 %). The nominal model's become each entry's nuis0.
+    # (grid, then 1-tick refinement; for closed-loop logs with both duty rebuild rules, keeping the better),
+    # then the initial supply pressure (grid, then Brent; kept at 0 unless that helps by more than 2 %).
+    # The nominal model's become each entry's nuis0.
     def fit_nuisance(self, model=(), start=None) -> list:
         out = []
         for k, e in enumerate(self.entries):
@@ -205,27 +210,37 @@ class Dataset:
                 out.append(nu0)
                 continue
             s0 = nu0.supply0
-
-            def cost(phase, supply0=None):
-                sig = self.simulate(k, model, n_ticks, Nuisance(np.asarray(phase, dtype=int),
-                                                                 s0 if supply0 is None else supply0))
-                use = e.log.time[sig["rows"]] >= WARMUP
-                r = e.log.pressure[sig["rows"][use]] - sig["pressure"][use]
-                return np.nanmean(r * r, axis=0)
-
-            step = max(1, P // 10)
-            grid = list(range(0, P, step))
-            costs = np.array([cost(np.full(self.channels, g)) for g in grid])
-            best = np.array(grid)[np.argmin(costs, axis=0)]
-            cur = cost(best)
-            for d in [x for x in range(-step + 1, step) if x != 0]:
-                trial = (best + d) % P
-                c2 = cost(trial)
-                better = c2 < cur
-                best = np.where(better, trial, best)
-                cur = np.where(better, c2, cur)
-            out.append(Nuisance(best, self._fit_supply0(lambda p0: float(np.sum(cost(best, p0)[self.active])))))
+            rules = (False, True) if e.log.continuous is not None and e.log.continuous.any() else (False,)
+            fits = [self._fit_phase(k, model, n_ticks, s0, interp) for interp in rules]
+            best, cur, interp, cost = min(fits, key=lambda f: float(np.sum(f[1][self.active])))
+            out.append(Nuisance(best, self._fit_supply0(lambda p0: float(np.sum(cost(best, p0)[self.active]))), interp))
         return out
+
+    # Soft-PWM phase per channel for one duty rebuild rule: grid, then 1-tick refinement. Returns
+    # (phase, cost per channel, rule, cost function).
+    def _fit_phase(self, k: int, model, n_ticks: int, s0: float, interp: bool):
+        e = self.entries[k]
+        P = e.sim.period
+
+        def cost(phase, supply0=None):
+            sig = self.simulate(k, model, n_ticks, Nuisance(np.asarray(phase, dtype=int),
+                                                             s0 if supply0 is None else supply0, interp))
+            use = e.log.time[sig["rows"]] >= WARMUP
+            r = e.log.pressure[sig["rows"][use]] - sig["pressure"][use]
+            return np.nanmean(r * r, axis=0)
+
+        step = max(1, P // 10)
+        grid = list(range(0, P, step))
+        costs = np.array([cost(np.full(self.channels, g)) for g in grid])
+        best = np.array(grid)[np.argmin(costs, axis=0)]
+        cur = cost(best)
+        for d in [x for x in range(-step + 1, step) if x != 0]:
+            trial = (best + d) % P
+            c2 = cost(trial)
+            better = c2 < cur
+            best = np.where(better, trial, best)
+            cur = np.where(better, c2, cur)
+        return best, cur, interp, cost
 
     # Initial supply pressure (Pa gauge) minimising cost(p0): 0 unless a grid + Brent search does 2 % better.
     def _fit_supply0(self, cost) -> float:
@@ -240,22 +255,29 @@ class Dataset:
         return float(res.x) if res.fun < 0.98 * costs[0] else 0.0
 
     # Model-error terms of each entry from the nominal replay: a discretisation correction (Richardson:
-    # twice the change from halving the sub-step) and the variance of the frame-timing uncertainty
-    # (each command change is known only to within a row interval: uniform, variance row^2 / 12).
+    # twice the change from halving the sub-step), the variance of the frame-timing uncertainty (each
+    # command change is known only to within a row interval: uniform, variance row^2 / 12) and, for rows
+    # in closed-loop modes, the square of the difference between the held and interpolated duty rebuilds.
     def model_error(self) -> None:
         for k, e in enumerate(self.entries):
             e.corr = None
             sim = e.sim
+            interp = bool(e.nuis0.interpolate)
+            sim.set_shift(0, interp)
             sim.set_phase(e.nuis0.phase)
             sim.supply0 = e.nuis0.supply0
             h = sim.substep
             base, fine = sim.run(), sim.run(substep=h / 2.0)
             e.corr = {s: 2.0 * (fine[s] - base[s]) for s in ("reading", "angle", "supply")}
-            sim.set_shift(SHIFT_TICKS)
+            sim.set_shift(SHIFT_TICKS, interp)
             late = sim.run()
-            sim.set_shift(-SHIFT_TICKS)
+            sim.set_shift(-SHIFT_TICKS, interp)
             early = sim.run()
-            sim.set_shift(0)
+            alt = None
+            if e.log.continuous is not None and e.log.continuous.any():
+                sim.set_shift(0, not interp)
+                alt = sim.run()
+            sim.set_shift(0, interp)
             idx = sim.sample_tick
             m = self.period_rows[k]
             row_ticks = (1.0 / e.log.rate) / TICK
@@ -267,6 +289,12 @@ class Dataset:
                 timing = uniform_filter1d(sens, m, axis=0, mode="nearest") ** 2 * row_ticks ** 2 / 12.0
                 disc = uniform_filter1d(CORRECTION_DOUBT * corr, m, axis=0, mode="nearest") ** 2
                 var[s] = timing + disc
+                if alt is not None:
+                    # PID / trajectory duty changes every tick but is logged every few: the period starts
+                    # latch values the log does not hold; the other rebuild rule measures how much it matters
+                    d = alt[key][idx] - base[key][idx]
+                    var[s] = var[s] + uniform_filter1d(d if d.ndim == 2 else d[:, None], m, axis=0,
+                                                       mode="nearest") ** 2
             e.var = var
         self._cache.clear()
 

@@ -19,6 +19,7 @@ from .where import breakdown
 FLOOR_RATIO = 1.5      # held-out RMS within this many noise floors = at the floor
 MAX_EFFECTS = 3
 SECOND_TRIES = 2       # how many runners-up forward selection tries as the next effect
+TRANSFER_MAX = 1.25    # held-out RMS with the fitted parameters / with parameters refitted on the held-out data
 
 
 @dataclass
@@ -33,6 +34,7 @@ class Diagnosis:
     where_before: dict
     where_after: dict | None
     dataset: Dataset = field(repr=False)
+    transfer: float | None = None   # chosen model's held-out RMS / its RMS when refitted on the held-out data
     seconds: float = 0.0
     summary: str = ""
 
@@ -102,7 +104,7 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
     gap = base.hold_rms
     best = singles[0] if singles else None
     sig = significant(base, best)[0] if best else False
-    chosen = None
+    chosen, transfer = None, None
     if gap <= FLOOR_RATIO:
         verdict, conf = "no significant gap", "high" if gap <= 1.0 else "medium"
     elif not sig:
@@ -126,9 +128,15 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
             verdict, conf = "explained", "medium"
         else:
             verdict, conf = "partly explained", "low"
+        # transfer check: an effect of the library has the same parameters in every log; when the held-out
+        # data want clearly different ones (a drift, an effect outside the library), confidence is low
+        refit = fit(ds, chosen.candidates, chosen.values, max_nfev=3, phases=chosen.phases, role="hold", local=True)
+        transfer = chosen.hold_rms / max(refit.hold_rms, 1e-12)
+        if transfer > TRANSFER_MAX and chosen.hold_rms > FLOOR_RATIO:
+            conf = "low"
     where_after = breakdown(ds, chosen.model, chosen.phases) if chosen else None
     d = Diagnosis(verdict, conf, chosen.names if chosen else [], base, chosen, singles, skipped, where_before,
-                  where_after, ds, time.perf_counter() - t0)
+                  where_after, ds, transfer, time.perf_counter() - t0)
     from .summary import summary
     d.summary = summary(d)
     return d

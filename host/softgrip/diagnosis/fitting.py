@@ -6,13 +6,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.stats import binomtest
+from scipy.stats import wilcoxon
 
 from .candidates import Candidate
 from .dataset import BLOCK, Dataset
 
 MIN_SHRINK = 0.10      # held-out RMS must fall by at least this fraction to count
-P_SIGNIFICANT = 0.05   # sign test over held-out blocks
+P_SIGNIFICANT = 0.05   # signed-rank test over held-out blocks
 PHASE_ROUNDS = 2       # PWM-phase refits alternating with the parameter fit
 REFIT_NFEV = 6         # least-squares evaluations after a phase refit
 
@@ -80,8 +80,10 @@ def _values(cands, slots, x, n_ch, start=None):
 # Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted.
 # free_from: candidates before this index keep their `start` values (forward selection adds one effect).
 # Each log's nuisance (PWM phase, initial supply) is fitted again with the candidate (PHASE_ROUNDS alternations).
+# role "hold" fits on the held-out rows instead (the transfer check: how much better would they be fitted there);
+# local: from `start` only, nuisance kept (no declared start points, no phase refits).
 def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev: int = 10,
-        free_from: int = 0, phases: list | None = None) -> Fitted:
+        free_from: int = 0, phases: list | None = None, role: str = "fit", local: bool = False) -> Fitted:
     phases = [e.nuis0 for e in ds.entries] if phases is None else list(phases)
     slots = _slots(cands, ds.active, free_from)
     n_ch = ds.channels
@@ -100,7 +102,8 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
             v = v if ch is None else np.asarray(v)[ch]
         x0.append(float(v))
     x0 = np.clip(np.array(x0), lo, hi)
-    x0 = _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from)
+    if not local:
+        x0 = _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from, role)
     evals = [0]
     cache = {}
 
@@ -109,7 +112,7 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
         if key not in cache:
             evals[0] += 1
             cache.clear() if len(cache) > 8 else None
-            cache[key] = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit", phases)
+            cache[key] = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), role, phases)
         return cache[key][0]
 
     # Block-diagonal Jacobian by forward differences: a per-channel parameter is perturbed on every active
@@ -148,7 +151,7 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
                                 bounds=(lo / xs, hi / xs), method="trf",
                                 max_nfev=max_nfev if rnd == 0 else REFIT_NFEV, xtol=1e-3, ftol=1e-4)
             x = np.clip(sol.x * xs, lo, hi)
-            if rnd == PHASE_ROUNDS:
+            if rnd == PHASE_ROUNDS or local:
                 break
             new = ds.fit_nuisance(list(zip(cands, _values(cands, slots, x, n_ch, start))), start=phases)
             if all(a.same(b) for a, b in zip(new, phases)):
@@ -163,11 +166,13 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
     return Fitted(list(cands), vals, _rms(rf), _rms(rh), n_free, evals[0], _blocks(ds, rh, rows, ent), phases)
 
 
-# The best of x0 and the free candidates' declared start points. The channels share the supply, so a start
-# is tried on one channel at a time, greedily from the best so far; global parameters try each on their own.
-def _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from):
+# The best of x0 and the free candidates' declared start points. The channels share the supply, so each start
+# is tried on one channel at a time from x0; then the best start of every channel that gained is combined,
+# and the combination is kept if it beats the best single trial (a greedy pass from the best so far lets an
+# unaffected channel's compensation for the shared supply hide the affected channel's start).
+def _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from, role="fit"):
     def cost(x):
-        r = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), "fit", phases)[0]
+        r = ds.residual(list(zip(cands, _values(cands, slots, x, n_ch, start))), role, phases)[0]
         return float(np.sum(r * r))
 
     groups = {}
@@ -176,17 +181,28 @@ def _best_start(ds, cands, slots, x0, lo, hi, n_ch, start, phases, free_from):
             groups.setdefault((k, ch), []).append(j)
     if not groups:
         return x0
-    best, c_best = x0.copy(), cost(x0)
-    for (k, ch), js in groups.items():      # one group after the other, each from the best so far
+    c0 = cost(x0)
+    best, c_best = x0.copy(), c0
+    combined = x0.copy()
+    for (k, ch), js in groups.items():
+        g_best, g_cost = None, c0
         for st in cands[k].starts:
-            x = best.copy()
+            x = x0.copy()
             for j in js:
                 if slots[j][1].name in st:
                     x[j] = st[slots[j][1].name]
             x = np.clip(x, lo, hi)
             c = cost(x)
+            if c < g_cost:
+                g_best, g_cost = x, c
             if c < c_best:
                 best, c_best = x, c
+        if g_best is not None:
+            combined[js] = g_best[js]
+    if len(groups) > 1 and not np.array_equal(combined, best):
+        c = cost(combined)
+        if c < c_best:
+            best = combined
     return best
 
 
@@ -212,11 +228,12 @@ def significant(before: Fitted, after: Fitted) -> tuple[bool, float, float]:
     b, a = before.hold_blocks, after.hold_blocks
     if b is None or a is None or len(a) != len(b) or len(a) == 0:
         return False, shrink, 1.0
-    # sign test over the blocks the model changes at all (ties, e.g. rest where a mechanics effect acts on
-    # nothing, carry no evidence either way)
+    # one-sided Wilcoxon signed-rank test on the log ratio of each block's residual energy, over the blocks
+    # the model changes at all (ties, e.g. rest where a mechanics effect acts on nothing, carry no evidence):
+    # a log ratio weighs a quiet block's change like a busy one's, the ranks keep how large each change is
     moved = np.abs(a - b) > 1e-9 * np.maximum(b, 1e-30)
-    better = int(np.sum((a < b) & moved))
     if not moved.any():
         return False, shrink, 1.0
-    p = binomtest(better, int(moved.sum()), 0.5, alternative="greater").pvalue
+    ratio = np.log(np.maximum(a[moved], 1e-300) / np.maximum(b[moved], 1e-300))
+    p = float(wilcoxon(ratio, alternative="less").pvalue) if len(ratio) > 0 else 1.0
     return bool(shrink >= MIN_SHRINK and p < P_SIGNIFICANT), float(shrink), float(p)

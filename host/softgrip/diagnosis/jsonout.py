@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-SCHEMA = "softgrip-diagnosis/1"
+SCHEMA = "softgrip-diagnosis/2"
 
 
 def _plain(v):
@@ -34,7 +34,7 @@ def fitted_dict(f, base, ds) -> dict:
                                 "unit": prm.unit, "neutral": prm.neutral, "bounds": [prm.lo, prm.hi]}
         effects.append({"name": cand.name, "subsystem": cand.subsystem, "parameters": params})
     return {"effects": effects, "fit_rms": f.fit_rms, "holdout_rms": f.hold_rms,
-            "holdout_shrink": shrink, "sign_test_p": p, "significant": sig, "free_parameters": f.n_free,
+            "holdout_shrink": shrink, "significance_p": p, "significant": sig, "free_parameters": f.n_free,
             "score": f.score, "evaluations": f.evaluations}
 
 
@@ -58,6 +58,7 @@ def to_dict(d) -> dict:
                           for e in ds.entries]},
         "baseline": {"fit_rms": d.baseline.fit_rms, "holdout_rms": d.baseline.hold_rms},
         "chosen": fitted_dict(d.chosen, d.baseline, ds) if d.chosen else None,
+        "transfer_ratio": d.transfer,
         "ranking": [fitted_dict(f, d.baseline, ds) for f in d.ranking],
         "skipped": d.skipped,
         "where": {"before": d.where_before, "after": d.where_after},

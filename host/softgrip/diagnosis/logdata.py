@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import SoftgripError
 from ..logs import Log, read_log
 
+CONTINUOUS_MODES = (3, 4, 5)   # PID, TRAJECTORY, POT_DUTY: the duty is recomputed every tick (protocol modes)
 FIRMWARE_DEFAULTS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "sensor_zero": 0.04,
                      "sensor_slope": 1.2858e-6}
 
@@ -16,7 +17,8 @@ FIRMWARE_DEFAULTS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "s
 @dataclass
 class LogData:
     """One log: time (N,) from 0, duty (N, n) 0..1, pump (N,) 0/1, pressure (N, n) Pa, angle (N, n) rad or None,
-    supply (N,) Pa or None, settings (firmware values used to rebuild the valve sequence)."""
+    supply (N,) Pa or None, settings (firmware values used to rebuild the valve sequence); continuous (N, n)
+    true where the channel's duty is recomputed every tick (closed loop, potentiometer) rather than held."""
     name: str
     time: np.ndarray
     duty: np.ndarray
@@ -26,6 +28,7 @@ class LogData:
     supply: np.ndarray | None
     settings: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    continuous: np.ndarray | None = None
 
     @property
     def channels(self) -> int:
@@ -47,7 +50,8 @@ class LogData:
     def slice(self, i0: int, i1: int) -> "LogData":
         cut = lambda a: None if a is None else a[i0:i1]
         return LogData(self.name, self.time[i0:i1], self.duty[i0:i1], self.pump[i0:i1], self.pressure[i0:i1],
-                       cut(self.angle), cut(self.supply), dict(self.settings), list(self.notes))
+                       cut(self.angle), cut(self.supply), dict(self.settings), list(self.notes),
+                       cut(self.continuous))
 
 
 # First value of a setting from the sidecar (per-channel settings are lists; channel 1 first).
@@ -96,7 +100,10 @@ def from_log(log: Log) -> LogData:
     if log.frames_lost:
         notes.append(f"{log.frames_lost} telemetry frames lost (inputs held over the gaps)")
     settings = {k: _setting(log.meta, k) for k in FIRMWARE_DEFAULTS}
-    return LogData(name, t - t[0], np.clip(duty, 0.0, 1.0), pump, pressure, angle, supply, settings, notes)
+    mode = np.nan_to_num(np.asarray(log.mode, dtype=float), nan=1.0)
+    continuous = np.isin(mode.astype(np.int64), CONTINUOUS_MODES)
+    return LogData(name, t - t[0], np.clip(duty, 0.0, 1.0), pump, pressure, angle, supply, settings, notes,
+                   continuous)
 
 
 # Fills NaNs by holding the previous value (zero before the first).

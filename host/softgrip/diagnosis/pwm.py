@@ -22,13 +22,27 @@ def on_ticks_for(duty, period: int, min_pulse: int) -> np.ndarray:
     return np.where(short_off, np.where(off * 2 >= min_pulse, period - min_pulse, period), on)
 
 
-# Duty per tick. A row reports the duty in force at its frame; the change happened somewhere since the
-# previous frame, so each change is placed half a row interval before the row that first shows it.
+# Duty per tick. A row reports the duty in force at its frame. A held duty (DUTY mode, bang-bang) changed
+# somewhere since the previous frame, so each change is placed half a row interval before the row that first
+# shows it. Where `continuous` (N, n) marks rows whose duty the firmware recomputes every tick (PID,
+# trajectories, potentiometer), the duty between rows is interpolated instead: a row's value is that of its
+# own tick, and a period start between two rows latches something in between.
 # `shift` (s) moves every change later (the frame-timing sensitivity).
-def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int, shift: float = 0.0) -> np.ndarray:
+def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int, shift: float = 0.0,
+                  continuous: np.ndarray | None = None) -> np.ndarray:
     half = 0.5 * float(np.median(np.diff(time))) if len(time) > 1 else 0.0
     idx = np.searchsorted(time, np.arange(n_ticks) * TICK + half - shift + 1e-9, side="right") - 1
-    return duty[np.clip(idx, 0, len(time) - 1)]
+    out = duty[np.clip(idx, 0, len(time) - 1)]
+    if continuous is None or not continuous.any():
+        return out
+    at = np.arange(n_ticks) * TICK - shift
+    near = np.clip(np.searchsorted(time, at - half, side="left"), 0, len(time) - 1)
+    out = out.copy()
+    for c in range(duty.shape[1]):
+        mask = continuous[near, c]
+        if mask.any():
+            out[mask, c] = np.interp(at[mask], time, duty[:, c])
+    return out
 
 
 # Firmware timing (period and min pulse in ticks) from the log's settings.

@@ -1,8 +1,10 @@
 """Replays a log's inputs through softgrip.plant and returns what the log would have measured.
 
-Measurement model (firmware/src/core/sensors.cpp): the plant's lagged sensor pressure, the firmware's
-first-order filter (filter_tau at the 1 kHz tick), and the mean bias of its 10-bit conversion (the ADC
-floors, so a dithered reading sits half a count low). Output candidates then act on these signals."""
+Measurement model (firmware/src/core/sensors.cpp): the plant's lagged sensor pressure and the firmware's
+first-order filter (filter_tau at the 1 kHz tick). The 10-bit conversion is taken as the datasheet's ideal
+transfer, round(V 1024 / Vref) (first step at 0.5 LSB; what both emulator backends deliver), so a dithered
+reading carries no mean bias; a real ADC's offset error (+-2 LSB) is a sensor offset to the diagnosis.
+Output candidates then act on these signals."""
 from __future__ import annotations
 
 import copy
@@ -30,6 +32,7 @@ class Simulator:
         self.n_ticks = int(np.floor(log.time[-1] / TICK)) + 2
         self.shift = 0
         self.supply0 = 0.0             # Pa gauge in the supply when the log starts (set by the dataset)
+        self.interpolate = False       # rebuild recomputed (PID) duties by interpolation instead of holding
         self.duty_ticks = duty_at_ticks(log.time, log.duty, self.n_ticks)
         self.pump_ticks = duty_at_ticks(log.time, log.pump[:, None], self.n_ticks)[:, 0]
         self.period, self.min_pulse = timing(log.settings)
@@ -47,7 +50,7 @@ class Simulator:
         if self._coils is None:
             cols = []
             for c in range(self.log.channels):
-                key = (c, int(self.phase[c]), self.shift)
+                key = (c, int(self.phase[c]), self.shift, self.interpolate)
                 if key not in self._coil_cache:
                     if len(self._coil_cache) > 32 * self.log.channels:
                         self._coil_cache.clear()
@@ -64,13 +67,15 @@ class Simulator:
         self.phase = phase
         self._coils = None
 
-    # Moves every logged command change by `ticks` (the frame-timing sensitivity of the replay).
-    def set_shift(self, ticks: int) -> None:
-        if ticks == self.shift:
+    # Moves every logged command change by `ticks` (the frame-timing sensitivity of the replay); with
+    # interpolate, the duty of rows the firmware recomputes every tick is interpolated between rows.
+    def set_shift(self, ticks: int, interpolate: bool = False) -> None:
+        if ticks == self.shift and interpolate == self.interpolate:
             return
-        self.shift = int(ticks)
+        self.shift, self.interpolate = int(ticks), bool(interpolate)
         off = self.shift * TICK
-        self.duty_ticks = duty_at_ticks(self.log.time, self.log.duty, self.n_ticks, off)
+        self.duty_ticks = duty_at_ticks(self.log.time, self.log.duty, self.n_ticks, off,
+                                        self.log.continuous if interpolate else None)
         self.pump_ticks = duty_at_ticks(self.log.time, self.log.pump[:, None], self.n_ticks, off)[:, 0]
         self._coils = None
 
@@ -101,9 +106,9 @@ class Simulator:
         # reading at tick k is the sensor at the start of the tick = end of tick k-1
         plag = np.vstack([np.zeros((1, plag.shape[1])), plag[:-1]])
         a = self.alpha
-        reading = lfilter([a], [1.0, -(1.0 - a)], plag, axis=0) - 0.5 * self.lsb
+        reading = lfilter([a], [1.0, -(1.0 - a)], plag, axis=0)
         ps = np.concatenate([[0.0], out["supply_pressure"][:-1]])
-        supply = lfilter([a], [1.0, -(1.0 - a)], ps) - 0.5 * self.lsb
+        supply = lfilter([a], [1.0, -(1.0 - a)], ps)
         return {"reading": reading, "angle": out["angle"], "supply": supply, "n_ticks": n_ticks}
 
 

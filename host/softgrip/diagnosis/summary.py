@@ -33,8 +33,14 @@ def summary(d) -> str:
     if d.chosen:
         sig, shrink, p = significant(d.baseline, d.chosen)
         lines.append(f"chosen: {' + '.join(d.chosen.names)}: held-out {d.chosen.hold_rms:.2f} x floor, "
-                     f"shrink {shrink:.0%} (sign test p = {p:.2g})")
+                     f"shrink {shrink:.0%} (signed-rank test p = {p:.2g})")
         lines.append("    " + _fmt_params(d.chosen, ds))
+        if d.transfer is not None:
+            from .engine import FLOOR_RATIO, TRANSFER_MAX
+            bad = d.transfer > TRANSFER_MAX and d.chosen.hold_rms > FLOOR_RATIO
+            lines.append(f"  transfer: refitted on the held-out data the residual would be {d.transfer:.2f}x smaller"
+                         + (" -- the held-out data want other parameters (a drift, or an effect outside the "
+                            "library): confidence low" if bad else ""))
     if d.verdict == "unexplained" and d.ranking:
         from .dataset import BLOCK
         from .fitting import MIN_SHRINK
@@ -42,7 +48,7 @@ def summary(d) -> str:
         sig, shrink, p = significant(d.baseline, best)
         if shrink >= MIN_SHRINK:
             lines.append(f"  note: {best.names[0]} shrinks the held-out residual by {shrink:.0%}, but over "
-                         f"{len(best.hold_blocks)} held-out blocks of {BLOCK:g} s the sign test gives p = {p:.2g} "
+                         f"{len(best.hold_blocks)} held-out blocks of {BLOCK:g} s the signed-rank test gives p = {p:.2g} "
                          f"(needs < 0.05): longer held-out data would decide it")
     lines.append("ranking (single effects, held-out residual x floor, shrink):")
     for f in d.ranking[:8]:

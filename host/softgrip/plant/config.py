@@ -67,10 +67,16 @@ class TubeConfig:
 @dataclass
 class ChamberConfig:
     polytropic_index: float = 1.2      # p ~ rho^k during filling/venting [estimate, between isothermal 1 and adiabatic 1.4]
+    # Thermal relaxation (neutral by default): a quick change of the air's density moves the pressure along
+    # fast_index (the air heats or cools, ~1.4 adiabatic); the difference relaxes to the law above at
+    # thermal_rate (1/s, 1 / thermal time constant against the walls).
+    fast_index: float = 0.0            # 0 = polytropic_index
+    thermal_rate: float = 0.0
     dead_volume: float = 0.5e-6        # m^3, airflow passage, fittings and finger inlet [estimate]
     wall_compliance: float = 2.0e-12   # m^3/Pa, airbag ballooning beyond the bending wedge [estimate]
     leak_conductance: float = 0.0      # m^3/(s Pa), C of a leak to atmosphere (0 = tight)
     leak_critical_ratio: float = 0.5
+    laminar_leak: float = 0.0          # m^3 (ANR)/(s Pa), a porous or capillary leak: flow ~ gauge pressure
 
 
 @dataclass

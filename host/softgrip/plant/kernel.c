@@ -8,14 +8,25 @@
 #include "pneumatics.h"
 
 enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
-       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, NP };
+       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, K_CH, K_FAST, HEAT, LAM_LEAK, NP };
 enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
-enum { S_M, S_TH, S_OM, S_VS_ACT, S_VS_CMD, S_VS_T, S_VE_ACT, S_VE_CMD, S_VE_T, S_PLAG, S_P, NS };
+enum { S_M, S_TH, S_OM, S_VS_ACT, S_VS_CMD, S_VS_T, S_VE_ACT, S_VE_CMD, S_VE_T, S_PLAG, S_P, S_DP, NS };
 enum { GS_MS, GS_IN, GS_OUT, GS_T, NGS };
 #define MAX_CH 8
 
 static double pressure_abs(double m, double v, const double *gp) {
     return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), gp[G_K]);
+}
+
+/* Chamber absolute pressure: the static polytropic law p ~ rho^k plus the thermal deviation S_DP. */
+static double chamber_p(double m, double v, const double *p, const double *s, const double *gp) {
+    return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), p[K_CH]) + s[S_DP];
+}
+
+/* Chamber volume from the bending angle and the wall's pressure compliance. */
+static double chamber_v(const double *p, const double *s, double pg) {
+    double v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * pg;
+    return v < 0.5 * p[V0] ? 0.5 * p[V0] : v;
 }
 
 static int is_open(const double *s, const double *p, int supply) {
@@ -41,14 +52,14 @@ static void integrate(int n, double t, double pump, const double *gp, const doub
         for (c = 0; c < n; c++) {
             const double *p = P + c * NP;
             double *s = S + c * NS;
-            double v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * s[S_P], pc, pg, fin = 0.0, fout = 0.0, thq;
-            if (v < 0.5 * p[V0]) v = 0.5 * p[V0];
-            pc = pressure_abs(s[S_M], v, gp);
+            double v = chamber_v(p, s, s[S_P]), pc, pg, fin = 0.0, fout = 0.0, thq, m0 = s[S_M];
+            pc = chamber_p(s[S_M], v, p, s, gp);
             pg = pc - gp[G_PATM];
             if (is_open(s, p, 1)) fin = iso_flow(p[C_SUP], p[B_SUP], ps, pc, gp[G_RHO_ANR], gp[G_RLAM]);
             else fout += iso_flow(p[C_VENT], p[B_VENT], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
             if (is_open(s, p, 0)) fout += iso_flow(p[C_EXH], p[B_EXH], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
             fout += iso_flow(p[C_LEAK], p[B_LEAK], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            fout += p[LAM_LEAK] * gp[G_RHO_ANR] * pg;
             thq = table_angle(T + c * TABLE_N, p[TABLE_DP], pg);
             s[S_OM] += h * (p[WN] * p[WN] * (thq - s[S_TH]) - 2.0 * p[ZETA] * p[WN] * s[S_OM]);
             s[S_TH] += h * s[S_OM];
@@ -56,6 +67,13 @@ static void integrate(int n, double t, double pump, const double *gp, const doub
             s[S_P] = pg;
             s[S_M] += h * (fin - fout);
             if (s[S_M] < 1e-15) s[S_M] = 1e-15;
+            if (p[K_FAST] != p[K_CH] || s[S_DP] != 0.0) {
+                /* a change of density moves the pressure along the fast index; the difference to the static
+                 * law relaxes at HEAT (the air's temperature returning to the walls') */
+                double r0 = m0 / (v * gp[G_RHO_A]), r1 = s[S_M] / (chamber_v(p, s, pg) * gp[G_RHO_A]);
+                s[S_DP] += gp[G_PATM] * (pow(r1, p[K_FAST]) - pow(r0, p[K_FAST]) - pow(r1, p[K_CH]) + pow(r0, p[K_CH]));
+                s[S_DP] -= h * p[HEAT] * s[S_DP];
+            }
             to_valves += fin;
             vented += fout;
         }
@@ -66,9 +84,8 @@ static void integrate(int n, double t, double pump, const double *gp, const doub
     }
     for (c = 0; c < n; c++) {
         const double *p = P + c * NP;
-        double *s = S + c * NS, v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * s[S_P];
-        if (v < 0.5 * p[V0]) v = 0.5 * p[V0];
-        s[S_P] = pressure_abs(s[S_M], v, gp) - gp[G_PATM];
+        double *s = S + c * NS;
+        s[S_P] = chamber_p(s[S_M], chamber_v(p, s, s[S_P]), p, s, gp) - gp[G_PATM];
     }
     GS[GS_T] += t;
 }

@@ -86,6 +86,7 @@ class Plant:
             P[c, L.C_EXH] = _series(cc.exhaust_valve.conductance, tube_c)
             P[c, L.B_EXH] = cc.exhaust_valve.critical_ratio
             P[c, L.C_LEAK] = cc.chamber.leak_conductance
+            P[c, L.LAM_LEAK] = cc.chamber.laminar_leak
             P[c, L.B_LEAK] = cc.chamber.leak_critical_ratio
             P[c, L.D_ON], P[c, L.D_OFF] = cc.valve.delay_on, cc.valve.delay_off
             P[c, L.DX_ON], P[c, L.DX_OFF] = cc.exhaust_valve.delay_on, cc.exhaust_valve.delay_off
@@ -102,6 +103,10 @@ class Plant:
             P[c, L.STUCK_SUP] = self._stuck[c]
             P[c, L.STUCK_EXH] = -1.0
             P[c, L.TABLE_DP] = cc.mechanics.table_pressure / (L.TABLE_N - 1)
+            ch = cc.chamber
+            P[c, L.K_CH] = ch.polytropic_index
+            P[c, L.K_FAST] = ch.fast_index or ch.polytropic_index
+            P[c, L.HEAT] = ch.thermal_rate
         gp = np.zeros(L.NGP)
         gp[L.G_PATM] = cfg.p_atm
         gp[L.G_K] = cfg.chamber.polytropic_index

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from .layout import (B_EXH, B_LEAK, B_SUP, B_VENT, C_EXH, C_LEAK, C_SUP, C_VENT, D_OFF, D_ON, DV_DP, DV_DTH,
-                     DX_OFF, DX_ON, G_HMAX, G_K, G_PATM, G_PMAX, G_PUMP_SCALE, G_QFREE, G_RHO_A, G_RHO_ANR,
+                     DX_OFF, DX_ON, G_HMAX, HEAT, K_CH, K_FAST, LAM_LEAK, S_DP, G_K, G_PATM, G_PMAX, G_PUMP_SCALE, G_QFREE, G_RHO_A, G_RHO_ANR,
                      G_RLAM, G_TAU, G_VS, GS_IN, GS_MS, GS_OUT, GS_T, S_M, S_OM, S_P, S_PLAG, S_TH, S_VE_ACT,
                      S_VE_CMD, S_VE_T, S_VS_ACT, S_VS_CMD, S_VS_T, STUCK_EXH, STUCK_SUP, TABLE_DP, TABLE_N, V0,
                      WN, ZETA)
@@ -45,6 +45,11 @@ def _pressure_abs(m, v, gp):
     return gp[G_PATM] * (m / (v * gp[G_RHO_A])) ** gp[G_K]
 
 
+# Chamber absolute pressure: the static polytropic law p ~ rho^k plus the thermal deviation S_DP.
+def _chamber_p(m, v, p, s, gp):
+    return gp[G_PATM] * (m / (v * gp[G_RHO_A])) ** p[K_CH] + s[S_DP]
+
+
 def _is_open(s, p, supply):
     stuck = p[STUCK_SUP] if supply else p[STUCK_EXH]
     if stuck >= 0.0:
@@ -53,8 +58,11 @@ def _is_open(s, p, supply):
 
 
 def _volume(p, s):
-    v = p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * s[S_P]
-    return max(v, 0.5 * p[V0])
+    return _volume_at(p, s, s[S_P])
+
+
+def _volume_at(p, s, pg):
+    return max(p[V0] + p[DV_DTH] * s[S_TH] + p[DV_DP] * pg, 0.5 * p[V0])
 
 
 # Integrates all channels over a segment of length t with constant valve positions (lists of lists).
@@ -69,7 +77,8 @@ def _integrate(n, t, pump, gp, P, T, S, GS):
         to_valves = vented = 0.0
         for c in range(n):
             p, s = P[c], S[c]
-            pc = _pressure_abs(s[S_M], _volume(p, s), gp)
+            v, m0 = _volume(p, s), s[S_M]
+            pc = _chamber_p(s[S_M], v, p, s, gp)
             pg = pc - gp[G_PATM]
             fin = fout = 0.0
             if _is_open(s, p, True):
@@ -79,19 +88,27 @@ def _integrate(n, t, pump, gp, P, T, S, GS):
             if _is_open(s, p, False):
                 fout += iso_flow(p[C_EXH], p[B_EXH], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM])
             fout += iso_flow(p[C_LEAK], p[B_LEAK], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM])
+            fout += p[LAM_LEAK] * gp[G_RHO_ANR] * pg
             thq = table_angle(T[c], p[TABLE_DP], pg)
             s[S_OM] += h * (p[WN] * p[WN] * (thq - s[S_TH]) - 2.0 * p[ZETA] * p[WN] * s[S_OM])
             s[S_TH] += h * s[S_OM]
             s[S_PLAG] += (pg - s[S_PLAG]) * alpha
             s[S_P] = pg
             s[S_M] = max(s[S_M] + h * (fin - fout), 1e-15)
+            if p[K_FAST] != p[K_CH] or s[S_DP] != 0.0:
+                # a change of density moves the pressure along the fast index; the difference to the static
+                # law relaxes at HEAT (the air's temperature returning to the walls')
+                r0 = m0 / (v * gp[G_RHO_A])
+                r1 = s[S_M] / (_volume_at(p, s, pg) * gp[G_RHO_A])
+                s[S_DP] += gp[G_PATM] * (r1 ** p[K_FAST] - r0 ** p[K_FAST] - r1 ** p[K_CH] + r0 ** p[K_CH])
+                s[S_DP] -= h * p[HEAT] * s[S_DP]
             to_valves += fin
             vented += fout
         GS[GS_MS] = max(GS[GS_MS] + h * (q - to_valves), 1e-15)
         GS[GS_IN] += h * q
         GS[GS_OUT] += h * vented
     for c in range(n):
-        S[c][S_P] = _pressure_abs(S[c][S_M], _volume(P[c], S[c]), gp) - gp[G_PATM]
+        S[c][S_P] = _chamber_p(S[c][S_M], _volume(P[c], S[c]), P[c], S[c], gp) - gp[G_PATM]
     GS[GS_T] += t
 
 

@@ -11,7 +11,7 @@
 
 /* nominal plant arrays (softgrip.plant.layout) */
 enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
-       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, NP };
+       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, K_CH, K_FAST, HEAT, LAM_LEAK, NP };
 enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
 /* truth per-channel parameters */
 enum { TP_DV, TP_GAIN, TP_LAG1, TP_LAG2, TP_COIL_TAU, TP_COIL_ON, TP_COIL_OFF, TP_CSUP_F, TP_BSUP, TP_CEXH_F,
@@ -101,14 +101,14 @@ int truth_run(int n, int n_ticks, const double *P, const double *GP, const doubl
             double v = vclean[c], raw;
             if (tp[TP_XTALK] != 0.0 && c > 0) v += tp[TP_XTALK] * (vclean[c - 1] - vclean[c]);
             v += noise[(size_t)k * (n + 1) + c];
-            raw = floor(v / TG[TG_VREF] * 1024.0);
+            raw = floor(v / TG[TG_VREF] * 1024.0 + 0.5);  /* datasheet ideal ADC: first step at 0.5 LSB */
             if (raw < 0) raw = 0;
             if (raw > 1023) raw = 1023;
             ch[c].y = primed ? ch[c].y + (raw - ch[c].y) * TG[TG_ALPHA] : raw;
         }
         if (TG[TG_SUPPLY] > 0.5) {
             double v = 5.0 * rail * (TG[TG_ZERO] + TG[TG_SLOPE] * pslag) + noise[(size_t)k * (n + 1) + n], raw;
-            raw = floor(v / TG[TG_VREF] * 1024.0);
+            raw = floor(v / TG[TG_VREF] * 1024.0 + 0.5);  /* datasheet ideal ADC: first step at 0.5 LSB */
             if (raw < 0) raw = 0;
             if (raw > 1023) raw = 1023;
             ys = primed ? ys + (raw - ys) * TG[TG_ALPHA] : raw;

@@ -178,6 +178,49 @@ def test_c_kernel_matches_python_reference():
     assert np.allclose(oc.pressure, op.pressure, rtol=1e-9, atol=1e-6)
 
 
+def test_thermal_and_laminar_leak_match_reference_and_neutral_is_nominal():
+    cfg = PlantConfig()
+    cfg.chamber.polytropic_index, cfg.chamber.fast_index, cfg.chamber.thermal_rate = 1.0, 1.4, 0.7
+    cfg.chamber.laminar_leak = 3e-10
+    c, py = Plant(cfg, kernel="c"), Plant(cfg, kernel="python")
+    rng = np.random.default_rng(8)
+    for _ in range(200):
+        v, pump, dt = rng.random(4) < 0.5, float(rng.random()), float(rng.uniform(2e-4, 3e-3))
+        oc, op = c.step(dt, v, pump), py.step(dt, v, pump)
+    assert np.allclose(c.S, py.S, rtol=1e-9, atol=1e-9) and np.any(c.S[:, 11] != 0.0)
+    neutral = PlantConfig()
+    neutral.chamber.fast_index, neutral.chamber.thermal_rate = neutral.chamber.polytropic_index, 3.0
+    a, b = Plant(), Plant(neutral)
+    for _ in range(200):
+        a.step(1e-3, ON4, 1.0)
+        b.step(1e-3, ON4, 1.0)
+    assert np.array_equal(a.S, b.S)                     # equal indices: no thermal state, whatever the rate
+
+
+def test_thermal_relaxation_and_laminar_leak_physics():
+    # 2/2 pair: fill quickly, then hold sealed; adiabatic overshoot relaxes towards the slow (isothermal) law
+    cfg = PlantConfig()
+    cfg.channels, cfg.valve.kind = 1, "2/2"
+    cfg.chamber.polytropic_index, cfg.chamber.fast_index, cfg.chamber.thermal_rate = 1.0, 1.4, 2.0
+    plant = Plant(cfg)
+    run(plant, 0.3, [True], exhaust=[False])
+    p_end_fill = plant.step(1e-3, [False], 0.0, [False]).pressure[0]
+    p_late = run(plant, 3.0, [False], 0.0, exhaust=[False]).pressure[0]
+    assert p_late < 0.9 * p_end_fill                    # cooled at constant mass
+    m, v = plant.S[0, 0], plant.P[0, 12] + plant.P[0, 13] * plant.S[0, 1] + plant.P[0, 14] * plant.S[0, 10]
+    iso = plant.GP[0] * m / (v * plant.GP[2]) - plant.GP[0]
+    assert abs(p_late - iso) < 0.01 * iso               # back on the isothermal law
+    # laminar leak: mass outflow = laminar x rho_ANR x gauge pressure
+    cfg = PlantConfig()
+    cfg.channels, cfg.valve.kind, cfg.chamber.laminar_leak = 1, "2/2", 2e-10
+    plant = Plant(cfg)
+    run(plant, 0.3, [True], exhaust=[False])
+    run(plant, 0.01, [False], 0.0, exhaust=[False])      # past the valve's closing delay
+    m0, p0 = plant.S[0, 0], plant.S[0, 10]
+    plant.step(1e-3, [False], 0.0, [False])
+    assert (m0 - plant.S[0, 0]) / 1e-3 == pytest.approx(2e-10 * RHO_ANR * p0, rel=0.02)
+
+
 def test_toml_round_trip_and_material(tmp_path):
     cfg = PlantConfig()
     cfg.material = {"model": "mooney-rivlin", "c10": 90000.0, "c01": 20000.0}

@@ -84,25 +84,28 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "clr r24\n\t"
       "clr r25\n\t"
       "rjmp 17f\n\t"
-      "12: cp r24, r1\n\t"  // s = 2: P >= 2^20 -> +max, P <= -2^20 -> -max, else P << 8
-      "cpc r25, r1\n\t"
-      "ldi r22, 0x10\n\t"
-      "cpc r26, r22\n\t"
-      "cpc r27, r1\n\t"
-      "brge 18f\n\t"
-      "ldi r22, 0x01\n\t"
-      "cp r24, r22\n\t"
-      "cpc r25, r1\n\t"
-      "ldi r22, 0xF0\n\t"
-      "cpc r26, r22\n\t"
-      "ldi r22, 0xFF\n\t"
-      "cpc r27, r22\n\t"
-      "brlt 19f\n\t"
-      "mov r27, r26\n\t"
+      "12: tst r27\n\t"  // s = 2: P >= 2^20 -> +max, P <= -2^20 -> -max, else P << 8
+      "brne 13f\n\t"
+      "cpi r26, 0x10\n\t"  // top byte 0: below 2^20 is in range
+      "brsh 18f\n\t"
+      "14: mov r27, r26\n\t"
       "mov r26, r25\n\t"
       "mov r25, r24\n\t"
       "clr r24\n\t"
       "rjmp 17f\n\t"
+      "13: cpi r27, 0xFF\n\t"  // top byte -1: above -2^20 is in range
+      "brne 15f\n\t"
+      "cpi r26, 0xF1\n\t"
+      "brsh 14b\n\t"
+      "cpi r26, 0xF0\n\t"
+      "brne 19f\n\t"
+      "cp r24, r1\n\t"
+      "cpc r25, r1\n\t"
+      "brne 14b\n\t"
+      "rjmp 19f\n\t"
+      "15: tst r27\n\t"  // any other top byte: saturated by its sign
+      "brmi 19f\n\t"
+      "rjmp 18f\n\t"
       "10: mov r24, r25\n\t"  // s = 0: P >> 8 (arithmetic)
       "mov r25, r26\n\t"
       "mov r26, r27\n\t"
@@ -174,6 +177,10 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       // Clamps \\a..\\d (low to high byte) to [lo, hi]: hi = FULL_Q; lo = -FULL_Q with BIDIRECTIONAL (r21 bit
       // 1), else 0. Uses r20.
       ".macro SG_CLAMP a, b, c, d\n\t"
+      "sbrc \\d, 7\n\t"  // negative: only lo can apply
+      "rjmp 34f\n\t"
+      "cpi \\d, 0x09\n\t"  // top byte below 9: below hi (\\d is r16..r31)
+      "brlt 33f\n\t"
       "ldi r20, 0x01\n\t"  // v >= hi + 1 -> hi
       "cp \\a, r20\n\t"
       "cpc \\b, r1\n\t"
@@ -181,7 +188,7 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "cpc \\c, r20\n\t"
       "ldi r20, 0x09\n\t"
       "cpc \\d, r20\n\t"
-      "brlt 31f\n\t"
+      "brlt 33f\n\t"
       "clr \\a\n\t"
       "clr \\b\n\t"
       "ldi r20, 0xC4\n\t"
@@ -189,16 +196,16 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "ldi r20, 0x09\n\t"
       "mov \\d, r20\n\t"
       "rjmp 33f\n\t"
-      "31: sbrc r21, 1\n\t"
+      "34: sbrc r21, 1\n\t"
       "rjmp 32f\n\t"
-      "sbrs \\d, 7\n\t"  // lo = 0
-      "rjmp 33f\n\t"
-      "clr \\a\n\t"
+      "clr \\a\n\t"  // lo = 0
       "clr \\b\n\t"
       "clr \\c\n\t"
       "clr \\d\n\t"
       "rjmp 33f\n\t"
-      "32: cp \\a, r1\n\t"  // lo = -FULL_Q = 0xF63C0000
+      "32: cpi \\d, 0xF7\n\t"  // top byte -9 or above: above lo
+      "brge 33f\n\t"
+      "cp \\a, r1\n\t"  // lo = -FULL_Q = 0xF63C0000
       "cpc \\b, r1\n\t"
       "ldi r20, 0x3C\n\t"
       "cpc \\c, r20\n\t"
@@ -214,10 +221,18 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "33:\n\t"
       ".endm\n\t"
 
-      "push r2\n\t"
+      "push r2\n\t"  // the C entry: r2..r5 saved around the core
       "push r3\n\t"
       "push r4\n\t"
       "push r5\n\t"
+      "rcall sg_pid_update_core\n\t"
+      "pop r5\n\t"
+      "pop r4\n\t"
+      "pop r3\n\t"
+      "pop r2\n\t"
+      "ret\n\t"
+      ".global sg_pid_update_core\n\t"  // the kernels' entry: r2..r5 are the caller's to save
+      "sg_pid_update_core:\n\t"
       "movw r30, r24\n\t"
       "movw r2, r22\n\t"  // sp, for the feed-forward input
       // e = sp - y saturated to int16 (r21:r20)
@@ -315,7 +330,9 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "adc r23, r5\n\t"
       "sbrc r21, 7\n\t"
       "rjmp 43f\n\t"
-      "ldi r20, 0x01\n\t"  // e > 0: integrate unless sum > hi
+      "cpi r23, 0x09\n\t"  // e > 0: integrate unless sum > hi (top byte below 9: below it)
+      "brlt 44f\n\t"
+      "ldi r20, 0x01\n\t"
       "cp r18, r20\n\t"
       "cpc r19, r1\n\t"
       "ldi r20, 0xC4\n\t"
@@ -330,7 +347,9 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "sbrc r23, 7\n\t"
       "rjmp 46f\n\t"
       "rjmp 44f\n\t"
-      "45: cp r18, r1\n\t"
+      "45: cpi r23, 0xF7\n\t"  // (top byte -9 or above: above lo)
+      "brge 44f\n\t"
+      "cp r18, r1\n\t"
       "cpc r19, r1\n\t"
       "ldi r20, 0x3C\n\t"
       "cpc r22, r20\n\t"
@@ -366,10 +385,6 @@ __attribute__((naked, noinline, used)) void update_avr(Loop*, uint16_t, uint16_t
       "std Z+5, r27\n\t"
       "ori r21, 1\n\t"  // the next update uses the derivative
       "std Z+20, r21\n\t"
-      "pop r5\n\t"
-      "pop r4\n\t"
-      "pop r3\n\t"
-      "pop r2\n\t"
       "ret\n\t"
       ".purgem SG_MULSU\n\t"
       ".purgem SG_MULUU\n\t"

@@ -1,6 +1,6 @@
 // sensors::filter on the AVR: the same arithmetic as sensors::filter_c (core/sensor_filter.h, the reference the
 // native tests run), hand-written because it runs for every sensor every tick (about 55 cycles a sensor instead
-// of about 90). Checked against filter_c on random inputs by firmware/tools/kernel_check (simavr).
+// of about 90; alpha 0 and the first tick are tested once, not per sensor). Checked against filter_c on random inputs by firmware/tools/kernel_check (simavr).
 #include <stddef.h>
 
 #include "core/sensor_filter.h"
@@ -15,6 +15,8 @@ namespace sensors {
 // (then the new one), r18 the filter's low byte (then the rail counter), r19 zero or scratch.
 void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool prime, uint16_t low, uint16_t high) {
   asm volatile(
+      // One pass over the sensors; fast: alpha is not 0 and this is not the first tick (no test per sensor).
+      ".macro SG_FILTER fast\n\t"
       "1: ld r20, X+\n\t"
       "ld r21, X+\n\t"
       "cpi r21, 4\n\t"  // above 1023 -> 1023
@@ -29,6 +31,7 @@ void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool 
       "clr r1\n\t"
       "ldd r24, Z+1\n\t"  // old = y >> 8
       "ldd r25, Z+2\n\t"
+      ".if !\\fast\n\t"
       "tst %[a]\n\t"
       "brne 3f\n\t"
       "st Z, r1\n\t"  // alpha 0: y = x << 8
@@ -37,6 +40,7 @@ void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool 
       "sub r22, r24\n\t"
       "sbc r23, r25\n\t"
       "rjmp 6f\n\t"
+      ".endif\n\t"
       "3: ld r18, Z\n\t"
       "clr r19\n\t"
       "sub r22, r24\n\t"  // x - old
@@ -69,10 +73,12 @@ void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool 
       "sub r24, r22\n\t"
       "sbc r25, r23\n\t"
       "movw r22, r24\n\t"
+      ".if !\\fast\n\t"
       "6: tst %[prime]\n\t"  // the first tick reports no change
       "breq 7f\n\t"
       "clr r22\n\t"
       "clr r23\n\t"
+      ".endif\n\t"
       "7: std Z+3, r22\n\t"
       "std Z+4, r23\n\t"
       "ldd r18, Z+5\n\t"  // rail counter
@@ -105,6 +111,17 @@ void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool 
       "breq 13f\n\t"
       "rjmp 1b\n\t"
       "13:\n\t"
+      ".endm\n\t"
+      "tst %[a]\n\t"
+      "breq 30f\n\t"
+      "tst %[prime]\n\t"
+      "brne 30f\n\t"
+      "rjmp 31f\n\t"  // (branches reach 64 words: the pass is longer)
+      "30: SG_FILTER 0\n\t"
+      "rjmp 32f\n\t"
+      "31: SG_FILTER 1\n\t"
+      "32:\n\t"
+      ".purgem SG_FILTER\n\t"
       : [h] "+z"(h), [raw] "+x"(raw), [n] "+r"(n)
       : [a] "r"(a), [prime] "r"(prime), [low] "r"(low), [high] "r"(high)
       : "r0", "r18", "r19", "r20", "r21", "r22", "r23", "r24", "r25", "memory");

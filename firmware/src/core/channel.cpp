@@ -1,42 +1,23 @@
 #include "channel.h"
 
+#include <string.h>
+
+#include "channel_state.h"
+#include "drive.h"
 #include "generated/protocol.h"
 #include "pid.h"
 #include "platform.h"
+#include "ramp.h"
 #include "sensors.h"
 #include "settings.h"
 #include "trajectory.h"
+#include "trajectory_pid.h"
 #include "valve_pwm.h"
 
 namespace channel {
 
 using namespace proto;
 using valve::DUTY_FULL;
-
-enum Flag : uint8_t { BB_FILL = 1, BB_VENT = 2, BB_MASK = 3, CLIPPED = 4 };
-// (Whether the controller has run since the mode changed is pid.flags & pid::DERIVATIVE.)
-
-// Everything one channel's tick touches, in one place (one struct: the tick walks it with one pointer). The
-// fields the tick reads come first: the AVR reaches 63 bytes past a pointer without extra instructions.
-struct State {
-  uint32_t sp;          // active setpoint: Q6 counts << 16 (rate-limited / trajectory)
-  pid::Loop pid;        // integrator, output (-10000 exhaust fully open .. 10000 supply fully open; DUTY: the
-                        // duty), the fixed-point gains (from the settings, by configure())
-  uint8_t mode;
-  uint8_t flags;
-  uint16_t target;      // commanded setpoint (PID, BANGBANG) in Q6 counts
-  // Fixed-point constants derived from the settings by configure().
-  uint16_t p_max;       // count of p_max
-  uint16_t zero;        // count of 0 Pa (the lowest setpoint), cached: the tick needs it every tick
-  valve::Driver supply;
-  valve::Driver exhaust;
-  union {
-    uint32_t step;      // PID: rate limit per tick (Q6 counts << 16, 0 = none); BANGBANG: half band (counts)
-    trajectory::Play play;
-  } u;
-  int32_t target_pa;    // the commanded setpoint in Pa, after the clip: what is reported
-  uint8_t ch;           // this channel's number (the tick walks the states by pointer)
-};
 
 static State st[cfg::CHANNELS];
 static bool exhaust_fitted;
@@ -63,18 +44,22 @@ void reset_all() {
   }
 }
 
-// Mode-dependent constant of channel ch from its settings: the PID rate limit or the bang-bang half band.
+// Mode-dependent constant of channel ch from its settings: the PID rate limit (and RAMPED) or the bang-bang half
+// band.
 static void configure_step(uint8_t ch) {
   State& s = st[ch];
   float cpp = 1.0f / sensors::pa_per_count(ch);  // counts per Pa
+  bool ramped = false;
   if (s.mode == Mode::PID) {
     float rate = settings::get(Setting::RATE_LIMIT, ch);
     float q = rate * cpp * (65536.0f / cfg::TICK_HZ);
     s.u.step = !(rate > 0.0f) ? 0 : q >= 4.0e9f ? 0xFFFFFFFFUL : q < 1.0f ? 1 : (uint32_t)(q + 0.5f);
+    ramped = s.u.step != 0;
   } else if (s.mode == Mode::BANGBANG) {
     float half = 0.5f * settings::get(Setting::BAND, ch) * cpp;
     s.u.step = half >= 65535.0f ? 65535 : (uint32_t)(half + 0.5f);
   }
+  s.flags = (uint8_t)((s.flags & ~RAMPED) | (ramped ? RAMPED : 0));
 }
 
 // Sets the commanded setpoint of channel ch from pascals: clipped to [0, p_max] (flagged), then to counts.
@@ -173,52 +158,48 @@ __attribute__((always_inline)) static inline void run_pid(State& s, uint16_t sp,
   pid::update(s.pid, sp, (uint16_t)(h.y >> 8), h.dy);
 }
 
-// The rate-limited setpoint of channel state s this tick (a call of its own: its 32-bit values would cost the
-// unlimited path saved registers).
-__attribute__((noinline)) static uint16_t ramp(State& s, uint16_t y) {
-  uint32_t step = s.u.step;
-  uint16_t target = s.target;
-  uint32_t sp = s.sp;
-  if (!(s.pid.flags & pid::DERIVATIVE)) {  // first step since the mode changed: ramp from the finger
-    uint16_t zero = s.zero;
-    uint16_t from = y < zero ? zero : y > s.p_max ? s.p_max : y;
-    sp = (uint32_t)from << 16;
-  }
-  uint32_t t = (uint32_t)target << 16;
-  if (sp < t) {  // one step towards t, stopping at t (also when the sum wraps)
-    uint32_t n = sp + step;
-    sp = n < sp || n > t ? t : n;
-  } else if (sp > t) {
-    uint32_t n = sp - step;
-    sp = n > sp || n < t ? t : n;
-  }
-  s.sp = sp;
-  return (uint16_t)(sp >> 16);
+#if defined(__AVR__)
+// The count of filtered reading h (h.y >> 8) as two byte loads (the AVR is little-endian; y is h's first field).
+__attribute__((always_inline)) static inline uint16_t count_of(const sensors::detail::Hot& h) {
+  uint16_t y;
+  memcpy(&y, (const uint8_t*)&h + 1, 2);
+  return y;
 }
+#endif
 
-// PID setpoint of channel state s this tick: the commanded count, slew-limited when a rate limit is set.
-__attribute__((noinline)) static uint16_t pid_setpoint(State& s, uint16_t y) {
-  if (s.u.step != 0) return ramp(s, y);
+// One rate-limited PID step of channel state s (filtered reading h): ramp_c then the PID update (the AVR runs
+// both in one kernel call).
+#if defined(__AVR__)
+__attribute__((always_inline)) static inline void ramp_pid(State& s, const sensors::detail::Hot& h) {
+  ramp_pid_call(&s, count_of(h), h.dy);
+}
+#else
+static void ramp_pid(State& s, const sensors::detail::Hot& h) { run_pid(s, ramp_c(s, (uint16_t)(h.y >> 8)), h); }
+#endif
+
+// PID setpoint of channel state s this tick without a rate limit: the commanded count.
+__attribute__((noinline)) static uint16_t pid_setpoint(State& s) {
   uint16_t target = s.target;
   s.sp = (uint32_t)target << 16;
   return target;
 }
 
-// TRAJECTORY setpoint of channel state s this tick: the profile's, clipped to [0, p_max].
-__attribute__((noinline)) static uint16_t trajectory_setpoint(State& s) {
-  uint32_t sp32 = s.sp;  // in registers on the common path (boundary() takes the state's own)
-  if (trajectory::advance_fast(s.u.play, sp32)) {
-    s.sp = sp32;
-  } else {
-    trajectory::boundary(s.u.play, s.ch, s.sp);
-    sp32 = s.sp;
-  }
-  uint16_t sp = (uint16_t)(sp32 >> 16);
-  uint16_t zero = s.zero, pmax = s.p_max;
-  bool high = sp > pmax, low = sp < zero;
-  s.flags = (uint8_t)((s.flags & ~CLIPPED) | (high || low ? CLIPPED : 0));
-  return high ? pmax : low ? zero : sp;
+// TRAJECTORY step at a boundary advance_fast cannot take: the slow path, then the clip and the PID update.
+__attribute__((used)) void trajectory_pid_slow(State& s, uint16_t y, int16_t dy) {
+  trajectory::boundary(s.u.play, s.ch, s.sp);
+  pid::update(s.pid, clip_c(s, (uint16_t)(s.sp >> 16)), y, dy);
 }
+
+// One TRAJECTORY step of channel state s (filtered reading h): setpoint, clip, PID (on the AVR one kernel call).
+#if defined(__AVR__)
+__attribute__((always_inline)) static inline void trajectory_pid(State& s, const sensors::detail::Hot& h) {
+  trajectory_pid_call(&s, count_of(h), h.dy);
+}
+#else
+static void trajectory_pid(State& s, const sensors::detail::Hot& h) {
+  trajectory_pid_c(s, (uint16_t)(h.y >> 8), h.dy);
+}
+#endif
 
 // BANGBANG mode: fill below the band, stop (or vent) above it.
 __attribute__((noinline)) static void bangbang_mode(State& s, const sensors::detail::Hot& h) {
@@ -236,17 +217,21 @@ __attribute__((noinline)) static void bangbang_mode(State& s, const sensors::det
   s.pid.out = b == BB_FILL ? (int16_t)DUTY_FULL : b == BB_VENT ? -(int16_t)DUTY_FULL : 0;
 }
 
-// The control law of channel state s for one tick (filtered reading h): the closed-loop modes find their
-// setpoint in a call of their own, then the PID update runs from here.
+// The control law of channel state s for one tick (filtered reading h): a rate-limited PID and a trajectory run
+// setpoint and PID update in one call; the unlimited PID finds its setpoint in a call, then updates from here.
 __attribute__((always_inline)) static inline void control(State& s, const sensors::detail::Hot& h) {
   uint16_t sp;
   switch (s.mode) {
     case Mode::PID:
-      sp = pid_setpoint(s, (uint16_t)(h.y >> 8));
+      if (s.flags & RAMPED) {  // u.step != 0
+        ramp_pid(s, h);
+        return;
+      }
+      sp = pid_setpoint(s);
       break;
     case Mode::TRAJECTORY:
-      sp = trajectory_setpoint(s);
-      break;
+      trajectory_pid(s, h);
+      return;
     case Mode::DUTY:
       return;  // out holds the commanded duty
     case Mode::POT_DUTY:
@@ -262,45 +247,29 @@ __attribute__((always_inline)) static inline void control(State& s, const sensor
   run_pid(s, sp, h);
 }
 
-// Steps the coil drivers of channel state s one tick (the exhaust one when pairs: exhaust valves fitted); returns
-// the supply coil (bit 0), the exhaust coil (bit 1) and whether the channel wants supply air (bit 2).
-__attribute__((always_inline)) static inline uint8_t drive(State& s, bool pairs) {
-  const uint8_t mode = s.mode;
-  const int16_t out = mode == Mode::VENT ? 0 : s.pid.out;
-  uint8_t r = s.supply.step(out <= 0 ? 0 : (uint16_t)out) ? 1 : 0;
-  if (pairs) {
-    uint16_t exhaust_duty = 0;  // energised fraction of the exhaust coil (energised = sealed)
-    if (mode == Mode::DUTY || mode == Mode::POT_DUTY) {
-      exhaust_duty = s.supply.open() ? DUTY_FULL : 0;  // open loop: the pair behaves like one 3/2 valve
-    } else if (mode != Mode::VENT) {
-      exhaust_duty = (uint16_t)(DUTY_FULL - (out < 0 ? (uint16_t)(-out) : 0));
-    }
-    if (s.exhaust.step(exhaust_duty)) r |= 2;
-  }
-  if (s.supply.open() || out > 0) r |= 4;
-  return r;
+// The coils of every channel for one tick (see drive_all_c; on the AVR one kernel call).
+__attribute__((always_inline)) static inline uint32_t drive_all(bool pairs) {
+#if defined(__AVR__)
+  return drive_all_avr(st, cfg::CHANNELS, pairs);
+#else
+  return drive_all_c(st, cfg::CHANNELS, pairs);
+#endif
 }
 
 // One control tick of every channel: control law, then coils; the coil outputs are written once, if they changed.
 __attribute__((noinline)) bool tick() {
   valve::begin_tick();
-  uint8_t coils = 0, supply = 0, exhaust = 0;
   const sensors::detail::Hot* h = sensors::detail::hot;
   for (State* p = st; p != st + cfg::CHANNELS; ++p, ++h) control(*p, *h);
-  const bool ex = exhaust_fitted;  // a local: not reloaded around every call
-  for (State* p = st + cfg::CHANNELS; p != st;) {  // a pass of its own, last channel first: it ends in bit c
-    uint8_t r = drive(*--p, ex);
-    supply = (uint8_t)((supply << 1) | (r & 1));
-    exhaust = (uint8_t)((exhaust << 1) | ((r >> 1) & 1));
-    coils |= r;
-  }
+  const uint32_t r = drive_all(exhaust_fitted);  // a pass of its own
+  const uint8_t supply = (uint8_t)r, exhaust = (uint8_t)(r >> 8);
   valve::end_tick();
   if (supply != supply_out || exhaust != exhaust_out) {
     supply_out = supply;
     exhaust_out = exhaust;
     platform::set_coils(supply, exhaust);
   }
-  return coils & 4;
+  return (r >> 16) & 1;
 }
 
 // Measured (filtered) pressure.

@@ -60,10 +60,9 @@ class Driver {
  public:
   // Coil off.
   void reset();
-  // Advances one tick with the demanded energised fraction duty (0..DUTY_FULL); returns the coil drive.
-  inline bool step(uint16_t duty);
-  // step() after the period's on-time is latched (step is latch then this on the native builds; the AVR runs
-  // step_avr, the same hand-written, checked by firmware/tools/kernel_check).
+  // One tick with the demanded energised fraction duty (0..DUTY_FULL) after the period's on-time is latched;
+  // returns the coil drive (a tick is latch at the period start, then this: channel::step_c; the AVR runs every
+  // coil in channel::drive_all_avr, the same hand-written, checked by firmware/tools/kernel_check).
   inline bool advance_c(uint16_t duty);
   // Latches the on-time of the period starting now.
   void latch(uint16_t duty);
@@ -71,28 +70,12 @@ class Driver {
   bool open() const { return on_; }
 
  private:
-  // (avr/valve_advance.cpp reads these at fixed offsets.)
+  // (avr/coil_drive.cpp reads these at fixed offsets.)
   uint16_t on_ticks_;   // on-time of the current period
   uint8_t hold_acc_;    // hold-duty accumulator (sigma-delta, 0..255)
   uint8_t since_;       // ticks since the last transition (saturates at 127 > min_pulse, hit)
   bool on_;
 };
-
-#if defined(__AVR__)
-// Driver::step hand-written for the AVR (avr/valve_advance.cpp; a call: inlined it costs the busy channel loop
-// more registers than the call does).
-bool step_avr(Driver* d, uint16_t duty);
-#endif
-
-// Advances one tick: latches the period's on-time at its start, then the state machine.
-inline bool Driver::step(uint16_t duty) {
-#if defined(__AVR__)
-  return step_avr(this, duty);
-#else
-  if (detail::phase == 0) latch(duty);
-  return advance_c(duty);
-#endif
-}
 
 // The coil state machine for one tick: 0 and full duty act at once, anything else follows the latched on-time;
 // no transition before min_pulse ticks; hit-and-hold chops the hold duty by a first-order sigma-delta.

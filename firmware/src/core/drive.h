@@ -1,0 +1,58 @@
+// The coils of the channels for one tick: each controller output (or open-loop duty) onto its supply coil and,
+// with 2/2 pairs, its exhaust coil. drive_all_c is the reference (the native builds run it); the AVR runs
+// drive_all_avr (avr/coil_drive.cpp), every channel's coil state machines in one hand-written call, checked by
+// firmware/tools/kernel_check.
+#pragma once
+#include <stdint.h>
+
+#include "channel_state.h"
+#include "generated/protocol.h"
+
+namespace channel {
+
+// One tick of coil d with the demanded energised fraction duty: the on-time latched at the period start, then the
+// state machine.
+inline bool step_c(valve::Driver& d, uint16_t duty) {
+  if (valve::detail::phase == 0) d.latch(duty);
+  return d.advance_c(duty);
+}
+
+// Steps the coil drivers of channel state s one tick (the exhaust one when pairs: exhaust valves fitted); returns
+// the supply coil (bit 0), the exhaust coil (bit 1) and whether the channel wants supply air (bit 2).
+inline uint8_t drive_c(State& s, bool pairs) {
+  using namespace proto;
+  const uint8_t mode = s.mode;
+  const int16_t out = mode == Mode::VENT ? 0 : s.pid.out;
+  uint8_t r = step_c(s.supply, out <= 0 ? 0 : (uint16_t)out) ? 1 : 0;
+  if (pairs) {
+    uint16_t exhaust_duty = 0;  // energised fraction of the exhaust coil (energised = sealed)
+    if (mode == Mode::DUTY || mode == Mode::POT_DUTY) {
+      exhaust_duty = s.supply.open() ? valve::DUTY_FULL : 0;  // open loop: the pair behaves like one 3/2 valve
+    } else if (mode != Mode::VENT) {
+      exhaust_duty = (uint16_t)(valve::DUTY_FULL - (out < 0 ? (uint16_t)(-out) : 0));
+    }
+    if (step_c(s.exhaust, exhaust_duty)) r |= 2;
+  }
+  if (s.supply.open() || out > 0) r |= 4;
+  return r;
+}
+
+// The coils of channels st[0..n-1] (n >= 1) for one tick, the last channel first: the supply coils (bit c for
+// channel c), the exhaust coils << 8 and, in bit 16, whether any channel wants supply air.
+inline uint32_t drive_all_c(State* st, uint8_t n, bool pairs) {
+  uint8_t supply = 0, exhaust = 0, coils = 0;
+  for (State* p = st + n; p != st;) {
+    uint8_t r = drive_c(*--p, pairs);
+    supply = (uint8_t)((supply << 1) | (r & 1));
+    exhaust = (uint8_t)((exhaust << 1) | ((r >> 1) & 1));
+    coils |= r;
+  }
+  return supply | (uint32_t)exhaust << 8 | (coils & 4 ? 1UL << 16 : 0);
+}
+
+#if defined(__AVR__)
+// drive_all_c hand-written for the AVR (one call for every channel).
+uint32_t drive_all_avr(State* st, uint8_t n, bool pairs);
+#endif
+
+}  // namespace channel

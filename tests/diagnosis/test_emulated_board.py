@@ -63,12 +63,14 @@ def pid_steps(name: str, levels) -> Experiment:
 def test_fault_free_pid_logs_show_no_significant_gap(tmp_path):
     require_tool("g++", "g++")
     require_tool("gcc", "gcc")
-    with Emulator(backend="native", speed="realtime") as emu:
-        with Device.open(emu.port, timeout=20.0) as dev:
-            fit = run_experiment(dev, pid_steps("fit", [(30e3, 3.0), (90e3, 3.0), (60e3, 3.0)]), tmp_path / "fit.csv",
-                                 progress=False)
-            held = run_experiment(dev, pid_steps("held", [(50e3, 3.0), (80e3, 3.0)]), tmp_path / "held.csv",
-                                  progress=False)
+    # each log from a freshly booted board: the supply starts empty (the charged-supply nuisance is the leak
+    # test's; this one is about the PID duty the log holds only every 5th tick)
+    logs = []
+    for name, levels in (("fit", [(30e3, 3.0), (90e3, 3.0), (60e3, 3.0)]), ("held", [(50e3, 3.0), (80e3, 3.0)])):
+        with Emulator(backend="native", speed="realtime") as emu:
+            with Device.open(emu.port, timeout=20.0) as dev:
+                logs.append(run_experiment(dev, pid_steps(name, levels), tmp_path / f"{name}.csv", progress=False))
+    fit, held = logs
     r = subprocess.run([sys.executable, "-m", "softgrip", "diagnose", str(fit), "--holdout", str(held), "--json"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Builds and runs kernel_check: the hand-written AVR kernels (PID update, sensor filter, rate-limited PID,
 # trajectory PID, every channel's coils) against their C references, both built for the AVR and run in simavr.
-# Not part of the test run; run it after touching firmware/src/avr/pid_update.cpp, sensor_filter.cpp,
+# Run by tests/firmware/test_avr_kernels.py; run it by hand after touching firmware/src/avr/pid_update.cpp, sensor_filter.cpp,
 # pid_ramp.cpp, trajectory_pid.cpp, coil_drive.cpp or their references.
 #   sh firmware/tools/kernel_check/run.sh        (from the repository root)
 set -e

@@ -4,8 +4,10 @@ Prints (does not assert): top-1 attribution on single effects, "no significant g
 "unexplained"/low confidence on out-of-library cases, median held-out shrink with the correct effect,
 a confusion matrix, and the time to diagnose a 10-minute four-channel 200 Hz log.
 
-The benchmark's cases are case_list(seed=BENCH_SEED). The diagnosis was developed on other seeds only
-(case_list(1, 4, 1, 2, seed=20000) and case_list(2, 4, 1, 2, seed=30000)), never on these."""
+The benchmark's cases are case_list(seed=s) for s in BENCH_SEEDS, scored together (128 cases). The diagnosis
+was developed on other seeds only (docs/diagnosis.md, "Validation"). Seed 100 was the only benchmark seed in
+session 1 and its figures guided session 2's work by class; seed 200 was added in session 2 before it was first
+run, as the fresh check."""
 from __future__ import annotations
 
 import os
@@ -23,6 +25,7 @@ CASES_NONE = 10
 CASES_OUT = 3          # per out-of-library effect
 CASES_TWO = 6
 BENCH_SEED = 100
+BENCH_SEEDS = (100, 200)
 
 
 # The benchmark's case labels with their seeds.
@@ -112,13 +115,21 @@ def speed() -> tuple[float, str]:
 
 
 def run() -> list:
-    items = case_list()
+    items = [it for seed in BENCH_SEEDS for it in case_list(seed=seed)]
     t0 = time.perf_counter()
     with Pool(min(2, os.cpu_count() or 1)) as pool:
         results = pool.map(run_case, items, chunksize=1)
     wall = time.perf_counter() - t0
+    for seed in BENCH_SEEDS:           # per seed, for the record; the figures below score all cases together
+        part = [r for r, (_, s) in zip(results, items) if seed <= s < seed + len(items) // len(BENCH_SEEDS)]
+        single = [r for r in part if r["kind"] == "single"]
+        out = [r for r in part if r["kind"] == "out"]
+        print(f"seed {seed}: top-1 {sum(bool(r['effects']) and r['effects'][0] == r['label'] for r in single)}/"
+              f"{len(single)}, no gap {sum(r['verdict'] == 'no significant gap' for r in part if r['kind'] == 'none')}/"
+              f"{sum(r['kind'] == 'none' for r in part)}, out of library honest "
+              f"{sum(r['verdict'] == 'unexplained' or r['confidence'] == 'low' for r in out)}/{len(out)}")
     figs = score(results)
-    figs.append(Figure("diagnosis benchmark wall time", wall, "s", note="2 processes"))
+    figs.append(Figure("diagnosis benchmark wall time", wall, "s", note=f"2 processes, seeds {BENCH_SEEDS}"))
     sec, note = speed()
     figs.append(Figure("diagnose 10-min 4-ch 200 Hz log", sec, "s", "<= 60", bool(sec <= 60.0), note=note))
     return figs

@@ -41,7 +41,6 @@ class Simulator:
         self.sample_tick = np.clip(np.round(log.time / TICK).astype(int), 0, self.n_ticks - 1)
         tau = log.settings.get("filter_tau", 0.002)
         self.alpha = int(1024.0 * TICK / (tau + TICK) + 0.5) / 1024.0
-        self.lsb = 1.0 / (1024.0 * log.settings.get("sensor_slope", 1.2858e-6))
         self.plant = Plant(self.config)
         self._coils = None
 

@@ -67,6 +67,19 @@ TEST(crc_vectors) {
   CHECK(crc16::compute(a, 5) == host::ref_crc(Bytes(a, a + 5)));
 }
 
+TEST(crc_update_equals_the_bitwise_definition) {
+  // The folded byte step against poly 0x1021 shifted in bit by bit, for every CRC value and every byte.
+  uint32_t bad = 0;
+  for (uint32_t crc = 0; crc <= 0xFFFF; ++crc) {
+    for (uint32_t b = 0; b <= 0xFF; ++b) {
+      uint16_t r = (uint16_t)(crc ^ (b << 8));
+      for (int i = 0; i < 8; ++i) r = (r & 0x8000) ? (uint16_t)((r << 1) ^ 0x1021) : (uint16_t)(r << 1);
+      if (crc16::update((uint16_t)crc, (uint8_t)b) != r) ++bad;
+    }
+  }
+  CHECK_MSG(bad == 0, "bad=%u", (unsigned)bad);
+}
+
 // Feeds bytes to a parser; returns the number of frames it yielded.
 static int feed(link::FrameParser& p, const Bytes& b) {
   int n = 0;

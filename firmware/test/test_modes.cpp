@@ -369,6 +369,33 @@ TEST(valve_min_pulse) {
   CHECK_MSG(shortest >= 4, "shortest=%d", shortest);
 }
 
+TEST(valve_periods_staggered_across_channels) {
+  // Every channel at 30 % duty (15 of 50 ticks): the periods of consecutive channels start period / CHANNELS
+  // ticks apart, the last channel first; each channel still gets its duty.
+  CHECK(host::command(MSG_SET_DUTY, payload(SetDutyMsg{0xFF, 3000})) == Status::OK);
+  const uint16_t period = valve::timing().period, stagger = valve::timing().stagger;
+  CHECK(stagger == period / cfg::CHANNELS);
+  int rise[cfg::CHANNELS], on[cfg::CHANNELS] = {};
+  bool last[cfg::CHANNELS] = {};
+  for (int c = 0; c < cfg::CHANNELS; ++c) rise[c] = -1;
+  for (int i = 0; i < 4 * period; ++i) {
+    sim::step();
+    for (int c = 0; c < cfg::CHANNELS; ++c) {
+      bool v = sim::out.valve[c];
+      if (i >= 2 * period) {
+        on[c] += v;
+        if (v && !last[c] && rise[c] < 0) rise[c] = i;
+      }
+      last[c] = v;
+    }
+  }
+  for (int c = 0; c + 1 < cfg::CHANNELS; ++c) {
+    int lag = ((rise[c] - rise[c + 1]) % period + period) % period;
+    CHECK_MSG(lag == stagger, "channel %d opens %d ticks after channel %d (stagger %d)", c, lag, c + 1, stagger);
+  }
+  for (int c = 0; c < cfg::CHANNELS; ++c) CHECK_MSG(on[c] == 2 * 15, "channel %d on %d of %d", c, on[c], 2 * period);
+}
+
 TEST(valve_hit_and_hold) {
   CHECK(host::set_setting(Setting::HIT_TIME, 0xFF, 0.010f) == Status::OK);
   CHECK(host::set_setting(Setting::HOLD_DUTY, 0xFF, 0.5f) == Status::OK);

@@ -140,5 +140,7 @@ void storage_write(uint16_t addr, const uint8_t* src, uint16_t n) {
 
 void tick_marker(bool) {}
 uint16_t tick_cycles() { return 0; }
+// The host runs ticks and main-loop work in turn: a tick is never due during the work.
+bool tick_due() { return false; }
 
 }  // namespace platform

@@ -14,7 +14,7 @@ from softgrip.bench.firmware import compile_native, fuzz
 
 GROUPS = {
     "cobs": ["cobs_vectors", "cobs_roundtrip_and_malformed"],
-    "crc": ["crc_vectors"],
+    "crc": ["crc_vectors", "crc_update_equals_the_bitwise_definition"],
     "parser": ["parser_good_frame", "parser_bad_crc", "parser_cobs_error", "parser_bad_length",
                "parser_overflow_resync", "dispatch_unknown_and_bad_length"],
     "modes": ["mode_vent", "mode_duty_step_and_pwm", "mode_pot_duty", "mode_bangbang",
@@ -24,7 +24,7 @@ GROUPS = {
     "trajectory": ["trajectory_timing_and_loops", "trajectory_boundary_prepared_outside_tick", "trajectory_rules", "recip_matches_division"],
     "retransmit": ["retransmitted_start_is_not_run_twice", "retransmitted_save_is_acked_once_and_not_saved_again",
                    "retransmitted_refusal_and_queries"],
-    "valve_pump": ["valve_min_pulse", "valve_fast_on_ticks_matches_division", "valve_hit_and_hold", "pump_on_demand_idle_timeout", "pump_supply_hysteresis"],
+    "valve_pump": ["valve_min_pulse", "valve_periods_staggered_across_channels", "valve_fast_on_ticks_matches_division", "valve_hit_and_hold", "pump_on_demand_idle_timeout", "pump_supply_hysteresis"],
     "safety": ["boot_safe_and_identify", "link_watchdog", "overpressure_trip", "estop_input_latches",
                "estop_command_latches", "sensor_fault_vents_channel", "setpoint_clip"],
     "refusal": ["latched_refusal_changes_nothing", "out_of_range_refusal_changes_nothing"],

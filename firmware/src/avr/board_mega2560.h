@@ -31,6 +31,12 @@
 
 // Cycle instrument: GPIOR0 = 1 during the control tick, 0 otherwise (the emulator watches writes to it).
 #define SG_TICK_MARK GPIOR0
+// Bit 0 of GPIOR1: a control tick is due or running (the ADC round start skips the period; an I/O register:
+// one `in` for the compare B handler).
+#define SG_TICK_BUSY GPIOR1
+#define SG_TICK_BUSY_BIT 0
+// GPIOR2: the UART transmit ring's tail (the UDRE handler's index, one cycle to read or write).
+#define SG_UART_TX_TAIL GPIOR2
 
 // UART0 (USB via the 16U2): 250000 Bd by default, U2X, exact at 16 MHz.
 #ifndef SG_BAUD

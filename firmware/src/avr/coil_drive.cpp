@@ -1,7 +1,7 @@
 // channel::drive_all_c on the AVR: both coil drivers of every channel in one call (channel::step_c twice per
-// channel, the exhaust duty worked out in between; the phase loaded and tested once: a loop with the period-start
-// latch and one without; every coil latches its on-time on the same tick). Checked against drive_all_c by
-// firmware/tools/kernel_check (simavr).
+// channel, the exhaust duty worked out in between; the channel's phase tested once: a body with the period-start
+// latch and one without; the phase of the channel before is the stagger earlier, channel::phase_before).
+// Checked against drive_all_c by firmware/tools/kernel_check (simavr).
 #include <stddef.h>
 
 #include "core/drive.h"
@@ -13,7 +13,8 @@ static_assert(offsetof(State, pid) + offsetof(pid::Loop, out) == 8 && offsetof(S
               "the kernel reads the state at fixed offsets");
 static_assert(offsetof(valve::Timing, period) == 0 && offsetof(valve::Timing, min_pulse) == 2 &&
                   offsetof(valve::Timing, scale) == 8 && offsetof(valve::Timing, min8) == 10 &&
-                  offsetof(valve::Timing, hit8) == 11 && offsetof(valve::Timing, hold8) == 12,
+                  offsetof(valve::Timing, hit8) == 11 && offsetof(valve::Timing, hold8) == 12 &&
+                  offsetof(valve::Timing, stagger) == 13,
               "the kernel reads the timing at fixed offsets");
 static_assert(sizeof(valve::Driver) == 5, "the kernel reads a coil's state at fixed offsets");
 static_assert(proto::Mode::VENT == 0 && proto::Mode::DUTY == 1 && proto::Mode::POT_DUTY == 5, "the kernel's modes");
@@ -214,31 +215,35 @@ uint32_t drive_all_avr(State* st, uint8_t n, bool pairs) {
       "8: inc %[dem]\n\t"
       "9:\n\t"
       ".endm\n\t"
-      ".macro SG_LOOP latch\n\t"  // every channel, the last first
-      "70: SG_BODY \\latch\n\t"
-      "subi r30, lo8(%[size])\n\t"
-      "sbci r31, hi8(%[size])\n\t"
-      "dec %[n]\n\t"
-      "breq 71f\n\t"
-      "rjmp 70b\n\t"
-      "71:\n\t"
-      ".endm\n\t"
       "bst %[pairs], 0\n\t"
-      "lds r26, %[phase]\n\t"
+      "lds r26, %[phase]\n\t"  // the last channel's phase
       "lds r27, %[phase]+1\n\t"
       "lds %[hold], %[t]+12\n\t"  // the hit-and-hold constants, once for every coil
       "lds %[hit], %[t]+11\n\t"
       "clr %[sup]\n\t"
       "clr %[exh]\n\t"
       "clr %[dem]\n\t"
-      "sbiw r26, 0\n\t"  // the phase decides which loop runs
-      "breq 80f\n\t"
-      "rjmp 81f\n\t"
-      "80: SG_LOOP 1\n\t"
-      "rjmp 82f\n\t"
-      "81: SG_LOOP 0\n\t"
-      "82:\n\t"
-      ".purgem SG_LOOP\n\t"
+      "70: sbiw r26, 0\n\t"  // every channel, the last first; its phase decides which body runs
+      "brne 71f\n\t"
+      "rjmp 72f\n\t"  // (branches reach 64 words: the bodies are longer)
+      "71: SG_BODY 0\n\t"
+      "rjmp 73f\n\t"
+      "72: SG_BODY 1\n\t"
+      "73: subi r30, lo8(%[size])\n\t"
+      "sbci r31, hi8(%[size])\n\t"
+      "dec %[n]\n\t"
+      "breq 75f\n\t"
+      "lds r24, %[t]+13\n\t"  // the channel before: stagger ticks behind (phase_before)
+      "lds r25, %[t]+14\n\t"
+      "sub r26, r24\n\t"
+      "sbc r27, r25\n\t"
+      "brcc 74f\n\t"
+      "lds r24, %[t]\n\t"  // wrapped: + period
+      "lds r25, %[t]+1\n\t"
+      "add r26, r24\n\t"
+      "adc r27, r25\n\t"
+      "74: rjmp 70b\n\t"
+      "75:\n\t"
       ".purgem SG_BODY\n\t"
       ".purgem SG_STEP\n\t"
       : [sup] "=&r"(sup), [exh] "=&r"(exh), [dem] "=&r"(dem), [hold] "=&r"(hold), [hit] "=&r"(hit), [n] "+r"(n),

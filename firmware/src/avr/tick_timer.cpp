@@ -21,6 +21,7 @@ ISR(TIMER1_COMPA_vect) {
   ms_count = ms_count + 1;
   uint8_t p = tick_pending;
   if (p != 0xFF) tick_pending = (uint8_t)(p + 1);
+  SG_TICK_BUSY |= _BV(SG_TICK_BUSY_BIT);  // until the last pending tick has run (tick_marker)
 }
 
 namespace board_detail {
@@ -67,6 +68,7 @@ void tick_marker(bool in_tick) {
     t = TCNT1;
     m = (uint8_t)ms_count;
     if ((TIFR1 & _BV(OCF1A)) && t < CYCLES_PER_TICK / 2) ++m;
+    if (!in_tick && tick_pending == 0) SG_TICK_BUSY &= (uint8_t)~_BV(SG_TICK_BUSY_BIT);
   }
   if (in_tick) {
     tick_start_tcnt = t;
@@ -80,5 +82,8 @@ void tick_marker(bool in_tick) {
 
 // Cycles of the last control tick.
 uint16_t tick_cycles() { return last_tick_cycles; }
+
+// True while a fired tick has not been taken.
+bool tick_due() { return tick_pending != 0; }
 
 }  // namespace platform

@@ -18,70 +18,71 @@ static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL)
 
 static uint8_t rx_buf[SG_UART_RX_SIZE];
 static uint8_t tx_buf[SG_UART_TX_SIZE];
-static volatile uint8_t rx_head, rx_tail, tx_head, tx_tail;
+static volatile uint8_t rx_head, rx_tail, tx_head;  // the tx tail is SG_UART_TX_TAIL (GPIOR2)
 static volatile uint16_t rx_lost;
 
 // Stores one received byte in the ring (counting a hardware overrun or a full ring as lost). Hand-written like the
 // UDRE handler: command bytes land in the control tick's window, and the compiler's version saved r0, r1, r18 and
-// RAMPZ it does not need (~45 cycles instead of ~70).
+// RAMPZ it does not need (~50 cycles with the entry and reti instead of ~85). The byte goes into the slot at the
+// head first (the ring keeps that slot free); the head moves on only when the ring is not full.
 ISR(USART0_RX_vect, ISR_NAKED) {
   asm volatile(
       "push r24\n\t"
       "in r24, __SREG__\n\t"
       "push r24\n\t"
-      "push r25\n\t"
       "push r30\n\t"
       "push r31\n\t"
-      "lds r25, %[ucsra]\n\t"  // status first, then the byte
-      "lds r24, %[udr]\n\t"
-      "sbrs r25, %[dor]\n\t"
-      "rjmp 1f\n\t"
-      "lds r30, %[lost]\n\t"  // hardware overrun: a byte was lost before this one
-      "lds r31, %[lost]+1\n\t"
-      "adiw r30, 1\n\t"
-      "sts %[lost]+1, r31\n\t"
-      "sts %[lost], r30\n\t"
+      "lds r24, %[ucsra]\n\t"  // status first, then the byte
+      "sbrc r24, %[dor]\n\t"
+      "rjmp 5f\n\t"
       "1: lds r30, %[head]\n\t"
-      "mov r25, r30\n\t"
-      "inc r25\n\t"
-      "cpi r25, %[size]\n\t"
-      "brne 2f\n\t"
-      "clr r25\n\t"
-      "2: lds r31, %[tail]\n\t"
-      "cp r31, r25\n\t"
-      "brne 3f\n\t"
-      "lds r30, %[lost]\n\t"  // ring full: the byte is lost
-      "lds r31, %[lost]+1\n\t"
-      "adiw r30, 1\n\t"
-      "sts %[lost]+1, r31\n\t"
-      "sts %[lost], r30\n\t"
-      "rjmp 4f\n\t"
-      "3: ldi r31, 0\n\t"
+      "ldi r31, 0\n\t"
       "subi r30, lo8(-(%[buf]))\n\t"
       "sbci r31, hi8(-(%[buf]))\n\t"
+      "lds r24, %[udr]\n\t"
       "st Z, r24\n\t"
-      "sts %[head], r25\n\t"
-      "4: pop r31\n\t"
+      "lds r24, %[head]\n\t"
+      "inc r24\n\t"
+      "cpi r24, %[size]\n\t"
+      "brne 2f\n\t"
+      "clr r24\n\t"
+      "2: lds r30, %[tail]\n\t"
+      "cp r30, r24\n\t"
+      "breq 6f\n\t"
+      "sts %[head], r24\n\t"
+      "3: pop r31\n\t"
       "pop r30\n\t"
-      "pop r25\n\t"
       "pop r24\n\t"
       "out __SREG__, r24\n\t"
       "pop r24\n\t"
-      "reti\n\t" ::[ucsra] "n"(_SFR_MEM_ADDR(UCSR0A)),
+      "reti\n\t"
+      "5: lds r30, %[lost]\n\t"  // hardware overrun: a byte was lost before this one
+      "lds r31, %[lost]+1\n\t"
+      "adiw r30, 1\n\t"
+      "sts %[lost]+1, r31\n\t"
+      "sts %[lost], r30\n\t"
+      "rjmp 1b\n\t"
+      "6: lds r30, %[lost]\n\t"  // ring full: the byte is lost
+      "lds r31, %[lost]+1\n\t"
+      "adiw r30, 1\n\t"
+      "sts %[lost]+1, r31\n\t"
+      "sts %[lost], r30\n\t"
+      "rjmp 3b\n\t" ::[ucsra] "n"(_SFR_MEM_ADDR(UCSR0A)),
       [udr] "n"(_SFR_MEM_ADDR(UDR0)), [dor] "n"(DOR0), [lost] "i"(&rx_lost), [head] "i"(&rx_head),
       [tail] "i"(&rx_tail), [buf] "i"(rx_buf), [size] "n"(SG_UART_RX_SIZE));
 }
 
 // Moves one byte from the ring to UDR0, or disables itself when the ring is empty. Hand-written: it runs about
 // 25 times per millisecond at full telemetry, and the compiler's version saved r0, r1, r24, r25 and RAMPZ it does
-// not need; this one saves only SREG and Z (~40 cycles with the entry and reti).
+// not need; this one saves only SREG and Z, and keeps the ring's tail in GPIOR2 (`in`/`out`, one cycle each:
+// ~45 cycles with the entry and reti).
 ISR(USART0_UDRE_vect, ISR_NAKED) {
   asm volatile(
       "push r30\n\t"
       "in r30, __SREG__\n\t"
       "push r30\n\t"
       "push r31\n\t"
-      "lds r30, %[tail]\n\t"
+      "in r30, %[tail]\n\t"
       "lds r31, %[head]\n\t"
       "cp r30, r31\n\t"
       "breq 1f\n\t"
@@ -90,21 +91,21 @@ ISR(USART0_UDRE_vect, ISR_NAKED) {
       "sbci r31, hi8(-(%[buf]))\n\t"
       "ld r30, Z\n\t"
       "sts %[udr], r30\n\t"
-      "lds r30, %[tail]\n\t"
+      "in r30, %[tail]\n\t"
       "inc r30\n\t"
       "cpi r30, %[size]\n\t"
       "brne 2f\n\t"
       "clr r30\n\t"
-      "2: sts %[tail], r30\n\t"
-      "rjmp 3f\n\t"
-      "1: lds r30, %[ucsrb]\n\t"
-      "andi r30, %[mask]\n\t"
-      "sts %[ucsrb], r30\n\t"
+      "2: out %[tail], r30\n\t"
       "3: pop r31\n\t"
       "pop r30\n\t"
       "out __SREG__, r30\n\t"
       "pop r30\n\t"
-      "reti\n\t" ::[tail] "i"(&tx_tail),
+      "reti\n\t"
+      "1: lds r30, %[ucsrb]\n\t"  // empty: no more UDRE interrupts until uart_write queues bytes
+      "andi r30, %[mask]\n\t"
+      "sts %[ucsrb], r30\n\t"
+      "rjmp 3b\n\t" ::[tail] "I"(_SFR_IO_ADDR(SG_UART_TX_TAIL)),
       [head] "i"(&tx_head), [buf] "i"(tx_buf), [udr] "n"(_SFR_MEM_ADDR(UDR0)), [ucsrb] "n"(_SFR_MEM_ADDR(UCSR0B)),
       [size] "n"(SG_UART_TX_SIZE), [mask] "n"((uint8_t)~_BV(UDRIE0)));
 }
@@ -112,6 +113,7 @@ ISR(USART0_UDRE_vect, ISR_NAKED) {
 namespace board_detail {
 // 8N1, double speed, RX interrupt on (UDRE interrupt enabled while bytes are queued).
 void uart_init() {
+  SG_UART_TX_TAIL = 0;
   UBRR0 = UBRR_VALUE;
   UCSR0A = _BV(U2X0);
   UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
@@ -124,7 +126,7 @@ namespace platform {
 // Free bytes in the transmit ring.
 uint16_t uart_tx_free() {
   uint8_t h, t;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { h = tx_head, t = tx_tail; }
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { h = tx_head, t = SG_UART_TX_TAIL; }
   uint16_t used = h >= t ? (uint16_t)(h - t) : (uint16_t)(SG_UART_TX_SIZE - t + h);
   return (uint16_t)(SG_UART_TX_SIZE - 1 - used);
 }

@@ -97,7 +97,9 @@ __attribute__((noinline)) void tick() {
   if (cycles > worst_tick) worst_tick = cycles;
 }
 
-// Main-loop work: EEPROM progress, received frames, telemetry, the trajectories' next segments.
+// Main-loop work: EEPROM progress, received frames, the trajectories' next segments, telemetry. Yields to a
+// due tick after each frame it handled (the segments are prepared first: a trajectory started just now must be
+// ready before the next tick), so a burst of commands delays a tick by one frame's work at most.
 void poll() {
   uint8_t st;
   if (settings::save_step(systick::ticks(), &st)) commands::deferred_done(st);
@@ -105,10 +107,14 @@ void poll() {
   for (uint8_t n = 0; n < RX_BYTES_PER_POLL; ++n) {
     if (platform::uart_tx_free() < link::REPLY_RESERVE) break;  // replies must fit: leave the rest queued
     if (!platform::uart_read(byte)) break;
-    if (parser.feed(byte)) commands::dispatch(parser.frame());
+    if (parser.feed(byte)) {
+      commands::dispatch(parser.frame());
+      if (platform::tick_due()) break;
+    }
   }
+  channel::prepare();
+  if (platform::tick_due()) return;
   telemetry::poll();
-  channel::prepare();  // after the commands: a trajectory started just now is prepared before the next tick
 }
 
 }  // namespace app

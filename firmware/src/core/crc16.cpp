@@ -2,11 +2,15 @@
 
 namespace crc16 {
 
-// Folds one byte into a running CRC (bitwise; small in flash, ~100 cycles per byte on AVR).
+// Folds one byte into a running CRC: the eight shift-and-xor steps of poly 0x1021 folded into one, no table
+// (x = the feedback byte, x ^ x >> 4 with its taps; crc << 8 ^ x << 12 ^ x << 5 ^ x written byte by byte, so
+// the AVR needs no 16-bit shift loop: ~20 cycles a byte instead of ~100 bit by bit).
 uint16_t update(uint16_t crc, uint8_t byte) {
-  crc ^= (uint16_t)byte << 8;
-  for (uint8_t i = 0; i < 8; ++i) crc = (crc & 0x8000) ? (uint16_t)((crc << 1) ^ 0x1021) : (uint16_t)(crc << 1);
-  return crc;
+  uint8_t x = (uint8_t)((crc >> 8) ^ byte);
+  x ^= (uint8_t)(x >> 4);
+  uint8_t hi = (uint8_t)((uint8_t)crc ^ (uint8_t)(x << 4) ^ (uint8_t)(x >> 3));
+  uint8_t lo = (uint8_t)((uint8_t)(x << 5) ^ x);
+  return (uint16_t)((uint16_t)hi << 8 | lo);
 }
 
 // CRC of n bytes, continuing from crc.

@@ -44,5 +44,7 @@ void storage_write(uint16_t addr, const uint8_t* src, uint16_t n);
 void tick_marker(bool in_tick);
 // CPU cycles spent in the last control tick (0 when the platform cannot measure it).
 uint16_t tick_cycles();
+// True while a control tick is due and has not run yet (main-loop work yields to it between frames).
+bool tick_due();
 
 }  // namespace platform

@@ -28,17 +28,10 @@ void configure() {
   derive(t);
 }
 
-// Fills in t's byte fields from the others.
-void derive(Timing& t) {
-  t.min8 = (uint8_t)(t.min_pulse > 255 ? 255 : t.min_pulse);
-  t.hit8 = (uint8_t)(t.hit > 255 ? 255 : t.hit);
-  t.hold8 = (uint8_t)(t.hit != 0 && t.hold_q < 256 ? t.hold_q : 0);
-}
-
 // Current timing.
 const Timing& timing() { return t; }
 
-// Restarts the shared PWM period.
+// Restarts the shared PWM phase.
 void reset_phase() { phase = 0; }
 // On-ticks for duty, rounded so that neither the on nor the off pulse is shorter than min_pulse.
 uint16_t on_ticks_for(uint16_t duty, uint16_t period, uint16_t min_pulse) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
 #include "mul16.h"
 
 namespace valve {
@@ -20,16 +21,22 @@ struct Timing {
   uint8_t min8;         // min_pulse, at most 255
   uint8_t hit8;         // hit, at most 255
   uint8_t hold8;        // hold_q while the hold duty is chopped (hit > 0 and hold_q < 256), else 0
+  uint16_t stagger;     // period / CHANNELS: ticks from one channel's period start to the next channel's
 };
 
-// Fills in t's byte fields from the others.
-void derive(Timing& t);
+// Fills in t's byte fields and the stagger from the others.
+inline void derive(Timing& t) {
+  t.min8 = (uint8_t)(t.min_pulse > 255 ? 255 : t.min_pulse);
+  t.hit8 = (uint8_t)(t.hit > 255 ? 255 : t.hit);
+  t.hold8 = (uint8_t)(t.hit != 0 && t.hold_q < 256 ? t.hold_q : 0);
+  t.stagger = (uint16_t)(t.period / cfg::CHANNELS);
+}
 
 // Recomputes the timing from the settings.
 void configure();
 // Current timing.
 const Timing& timing();
-// Restarts the shared PWM period (every coil's period starts on the same tick).
+// Restarts the shared PWM phase (the channels' periods are staggered from it: channel::phase_of).
 void reset_phase();
 // Called once per tick before the drivers step: wraps the shared phase at the period.
 inline void begin_tick();
@@ -38,7 +45,7 @@ inline void end_tick();
 
 namespace detail {
 extern Timing t;        // shared timing (valve_pwm.cpp)
-extern uint16_t phase;  // position in the PWM period, shared by every coil
+extern uint16_t phase;  // position in the PWM period of the last channel (the others lag it by stagger each)
 }  // namespace detail
 
 // On-ticks for duty from the configured timing: duty * period / DUTY_FULL as a multiply and a shift, rounded so
@@ -60,10 +67,11 @@ class Driver {
  public:
   // Coil off.
   void reset();
-  // One tick with the demanded energised fraction duty (0..DUTY_FULL) after the period's on-time is latched;
-  // returns the coil drive (a tick is latch at the period start, then this: channel::step_c; the AVR runs every
-  // coil in channel::drive_all_avr, the same hand-written, checked by firmware/tools/kernel_check).
-  inline bool advance_c(uint16_t duty);
+  // One tick with the demanded energised fraction duty (0..DUTY_FULL) at position ph of the coil's PWM period,
+  // after the period's on-time is latched; returns the coil drive (a tick is latch at the period start, then
+  // this: channel::step_c; the AVR runs every coil in channel::drive_all_avr, the same hand-written, checked by
+  // firmware/tools/kernel_check).
+  inline bool advance_c(uint16_t duty, uint16_t ph);
   // Latches the on-time of the period starting now.
   void latch(uint16_t duty);
   // True while the valve is (logically) open, regardless of hit-and-hold chopping.
@@ -79,9 +87,8 @@ class Driver {
 
 // The coil state machine for one tick: 0 and full duty act at once, anything else follows the latched on-time;
 // no transition before min_pulse ticks; hit-and-hold chops the hold duty by a first-order sigma-delta.
-inline bool Driver::advance_c(uint16_t duty) {
+inline bool Driver::advance_c(uint16_t duty, uint16_t ph) {
   const Timing& t = detail::t;
-  const uint16_t ph = detail::phase;
   bool want = duty == 0 ? false : duty >= DUTY_FULL ? true : ph < on_ticks_;
   uint8_t since = since_;
   if (want != on_ && since >= t.min_pulse) {

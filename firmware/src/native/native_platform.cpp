@@ -57,5 +57,7 @@ void tick_marker(bool in_tick) {
 
 // Host instructions are not AVR cycles: the native backend reports 0 (cannot measure).
 uint16_t tick_cycles() { return 0; }
+// The host runs ticks and main-loop work in turn: a tick is never due during the work.
+bool tick_due() { return false; }
 
 }  // namespace platform

@@ -21,12 +21,6 @@ uint16_t phase;
 }  // namespace detail
 // As valve_pwm.cpp (not linked in).
 void Driver::latch(uint16_t duty) { on_ticks_ = on_ticks_fast(duty); }
-// As valve_pwm.cpp.
-void derive(Timing& t) {
-  t.min8 = (uint8_t)(t.min_pulse > 255 ? 255 : t.min_pulse);
-  t.hit8 = (uint8_t)(t.hit > 255 ? 255 : t.hit);
-  t.hold8 = (uint8_t)(t.hit != 0 && t.hold_q < 256 ? t.hold_q : 0);
-}
 }  // namespace valve
 
 static uint8_t slow_calls;  // trajectory_pid_slow calls (the boundary is not linked in: only counted)
@@ -188,7 +182,7 @@ static uint16_t check_trajectory() {
   return bad;
 }
 
-// Random coil timing (as configure() derives it) and phase.
+// Random coil timing (as configure() derives it) and shared phase.
 static void pick_timing() {
   valve::Timing& t = valve::detail::t;
   uint32_t r = next();
@@ -198,7 +192,9 @@ static void pick_timing() {
   t.hold_q = (uint16_t)(20 + (next() >> 8) % 260);
   t.scale = (uint16_t)(((uint32_t)t.period * 65536UL + 5000) / 10000);
   valve::derive(t);
-  valve::detail::phase = (next() & 3) == 0 ? 0 : (uint16_t)((next() >> 8) % t.period);
+  // A quarter of the cases start some channel's period (channel n - 1 - j at j staggers), the rest anywhere.
+  valve::detail::phase = (next() & 3) == 0 ? (uint16_t)(t.stagger * ((next() >> 8) & 3))
+                                           : (uint16_t)((next() >> 8) % t.period);
 }
 
 // A coil in a random state (since 0..127, on a bool).

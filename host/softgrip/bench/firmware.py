@@ -97,10 +97,16 @@ def case_notes(binary: Path, case: str) -> dict[str, float]:
     return {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", r.stdout)}
 
 
-# Mean and worst control-tick cycles over `seconds` of emulated time (simavr's GPIOR0 instrument).
-def _tick_window(emu, seconds: float) -> tuple[float, int]:
+# Mean and worst control-tick cycles over `seconds` of emulated time (simavr's GPIOR0 instrument). With dev, the
+# host queries STATUS back to back meanwhile (a command stream: received bytes land in the ticks).
+def _tick_window(emu, seconds: float, dev=None) -> tuple[float, int]:
     s0 = emu.stats()
-    emu.wait_emulated(seconds)
+    if dev is None:
+        emu.wait_emulated(seconds)
+    else:
+        end = emu.emulated_time + seconds
+        while emu.emulated_time < end:
+            dev.status()
     s1 = emu.stats()
     ticks = s1.ticks - s0.ticks
     mean = (s1.tick_mean_cycles * s1.ticks - s0.tick_mean_cycles * s0.ticks) / ticks
@@ -109,7 +115,8 @@ def _tick_window(emu, seconds: float) -> tuple[float, int]:
 
 # Heaviest per-channel path the firmware has, for the "all paths" scenarios: the hold rig (2/2 valve pairs: both
 # coil drivers per channel and the bidirectional output; supply sensor on A4: pump hysteresis), every PID term
-# non-zero (kp, ki, kd, kff), the setpoint rate limit on, hit-and-hold on (hold duty chopped every tick).
+# non-zero (kp, ki, kd, kff), the setpoint rate limit on, hit-and-hold on (hold duty chopped every tick); the
+# host streams STATUS queries through both windows.
 HEAVY_SETTINGS = {"kd": 2.0e-8, "kff": 1.0e-6, "rate_limit": 5.0e3, "hit_time": 0.005, "hold_duty": 0.5}
 
 
@@ -131,13 +138,14 @@ def tick_cycles(seconds: float = 3.0, heavy: bool = False) -> dict[str, tuple[fl
             dev.set_pressure("all", 30e3)
             dev.set_telemetry_rate(500)
             emu.wait_emulated(1.0)
-            out["pid"] = _tick_window(emu, seconds)    # worst: since boot (the instrument keeps one maximum)
+            stream = dev if heavy else None
+            out["pid"] = _tick_window(emu, seconds, stream)  # worst: since boot (the instrument keeps one maximum)
             t = np.linspace(0.0, 1.0, 64)
             for ch in range(1, 5):
                 dev.load_trajectory(ch, t, 20e3 + 15e3 * np.sin(2 * np.pi * t))
             dev.start_trajectory([1, 2, 3, 4], loops=0)
             emu.wait_emulated(0.5)
-            out["trajectory"] = _tick_window(emu, seconds)
+            out["trajectory"] = _tick_window(emu, seconds, stream)
             out["status_tick_max"] = (float(dev.status().tick_max), 0)
     return out
 
@@ -180,7 +188,8 @@ def run() -> list[Figure]:
                 figs.append(Figure(f"control tick mean, {label}", round(mean), "cycles", f"<= {TICK_BUDGET}",
                                    mean <= TICK_BUDGET, note=f"{100 * mean / TICK_PERIOD:.1f} % of the 16000-cycle "
                                    "tick; simavr GPIOR0 marker, sensors -> control -> valve PWM every channel every 1 ms"))
-                how = "; kp ki kd kff + rate limit, 2/2 pairs, hit-and-hold, supply sensor" if heavy else ""
+                how = ("; kp ki kd kff + rate limit, 2/2 pairs, hit-and-hold, supply sensor, STATUS queries back to "
+                       "back" if heavy else "")
                 figs.append(Figure(f"control tick worst, {label}", worst, "cycles", f"<= {TICK_BUDGET}",
                                    worst <= TICK_BUDGET, note=f"{100 * worst / TICK_PERIOD:.1f} % of the tick{how}"))
             figs.append(Figure(f"STATUS tick_max after both states{extra}", int(tc["status_tick_max"][0]), "cycles",

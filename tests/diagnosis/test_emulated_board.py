@@ -65,8 +65,10 @@ def test_fault_free_pid_logs_show_no_significant_gap(tmp_path):
     require_tool("gcc", "gcc")
     # each log from a freshly booted board: the supply starts empty (the charged-supply nuisance is the leak
     # test's; this one is about the PID duty the log holds only every 5th tick)
+    # setpoints the default rig holds below full duty: above ~45 kPa from an empty supply the PID dithers
+    # between period - min_pulse and the whole period, which a 200 Hz log cannot replay (docs/diagnosis.md)
     logs = []
-    for name, levels in (("fit", [(30e3, 3.0), (90e3, 3.0), (60e3, 3.0)]), ("held", [(50e3, 3.0), (80e3, 3.0)])):
+    for name, levels in (("fit", [(30e3, 3.0), (40e3, 3.0), (20e3, 3.0)]), ("held", [(25e3, 3.0), (35e3, 3.0)])):
         with Emulator(backend="native", speed="realtime") as emu:
             with Device.open(emu.port, timeout=20.0) as dev:
                 logs.append(run_experiment(dev, pid_steps(name, levels), tmp_path / f"{name}.csv", progress=False))

@@ -257,7 +257,10 @@ class Dataset:
     # Model-error terms of each entry from the nominal replay: a discretisation correction (Richardson:
     # twice the change from halving the sub-step), the variance of the frame-timing uncertainty (each
     # command change is known only to within a row interval: uniform, variance row^2 / 12) and, for rows
-    # in closed-loop modes, the square of the difference between the held and interpolated duty rebuilds.
+    # in closed-loop modes, the square of the difference between the held and interpolated duty rebuilds plus
+    # the square of half the difference between the replays with the lower and with the higher neighbouring
+    # row latched at every period start (what the log cannot tell; large where the duty dithers across a
+    # min-pulse rounding step, e.g. a PID holding near full duty: on-time period - min_pulse or the whole period).
     def model_error(self) -> None:
         for k, e in enumerate(self.entries):
             e.corr = None
@@ -273,10 +276,14 @@ class Dataset:
             late = sim.run()
             sim.set_shift(-SHIFT_TICKS, interp)
             early = sim.run()
-            alt = None
+            alt = lo = hi = None
             if e.log.continuous is not None and e.log.continuous.any():
                 sim.set_shift(0, not interp)
                 alt = sim.run()
+                sim.set_shift(0, interp, -1)
+                lo = sim.run()
+                sim.set_shift(0, interp, 1)
+                hi = sim.run()
             sim.set_shift(0, interp)
             idx = sim.sample_tick
             m = self.period_rows[k]
@@ -292,9 +299,9 @@ class Dataset:
                 if alt is not None:
                     # PID / trajectory duty changes every tick but is logged every few: the period starts
                     # latch values the log does not hold; the other rebuild rule measures how much it matters
-                    d = alt[key][idx] - base[key][idx]
-                    var[s] = var[s] + uniform_filter1d(d if d.ndim == 2 else d[:, None], m, axis=0,
-                                                       mode="nearest") ** 2
+                    for d in (alt[key][idx] - base[key][idx], 0.5 * (hi[key][idx] - lo[key][idx])):
+                        var[s] = var[s] + uniform_filter1d(d if d.ndim == 2 else d[:, None], m, axis=0,
+                                                           mode="nearest") ** 2
             e.var = var
         self._cache.clear()
 

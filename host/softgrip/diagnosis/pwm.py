@@ -11,10 +11,13 @@ import numpy as np
 TICK = 1e-3
 
 
-# On-ticks for duty fractions within a period (firmware on_ticks_for), vectorised.
+# On-ticks for duty fractions within a period as the tick computes them (firmware valve::on_ticks_fast: duty x
+# round(period 65536 / 10000), rounded >> 16, at most the period; this differs from the plain division by a tick
+# in thin duty bands, which matters where a rounding step to the whole period lies), vectorised.
 def on_ticks_for(duty, period: int, min_pulse: int) -> np.ndarray:
     d = np.clip(np.floor(np.asarray(duty) * 10000.0 + 0.5), 0, 10000).astype(np.int64)
-    on = (d * period + 5000) // 10000
+    scale = int(np.float32(period) * np.float32(65536.0 / 10000.0) + np.float32(0.5))
+    on = np.minimum((d * scale + 0x8000) >> 16, period)
     short_on = (on > 0) & (on < min_pulse)
     on = np.where(short_on, np.where(on * 2 >= min_pulse, min_pulse, 0), on)
     off = period - on
@@ -26,10 +29,11 @@ def on_ticks_for(duty, period: int, min_pulse: int) -> np.ndarray:
 # somewhere since the previous frame, so each change is placed half a row interval before the row that first
 # shows it. Where `continuous` (N, n) marks rows whose duty the firmware recomputes every tick (PID,
 # trajectories, potentiometer), the duty between rows is interpolated instead: a row's value is that of its
-# own tick, and a period start between two rows latches something in between.
+# own tick, and a period start between two rows latches something in between; bracket -1 or +1 takes the
+# lower or the higher of the two rows instead (the ends of what the log allows).
 # `shift` (s) moves every change later (the frame-timing sensitivity).
 def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int, shift: float = 0.0,
-                  continuous: np.ndarray | None = None) -> np.ndarray:
+                  continuous: np.ndarray | None = None, bracket: int = 0) -> np.ndarray:
     half = 0.5 * float(np.median(np.diff(time))) if len(time) > 1 else 0.0
     idx = np.searchsorted(time, np.arange(n_ticks) * TICK + half - shift + 1e-9, side="right") - 1
     out = duty[np.clip(idx, 0, len(time) - 1)]
@@ -37,11 +41,18 @@ def duty_at_ticks(time: np.ndarray, duty: np.ndarray, n_ticks: int, shift: float
         return out
     at = np.arange(n_ticks) * TICK - shift
     near = np.clip(np.searchsorted(time, at - half, side="left"), 0, len(time) - 1)
+    before = np.clip(np.searchsorted(time, at, side="right") - 1, 0, len(time) - 1)
+    after = np.clip(before + 1, 0, len(time) - 1)
     out = out.copy()
     for c in range(duty.shape[1]):
         mask = continuous[near, c]
-        if mask.any():
+        if not mask.any():
+            continue
+        if bracket == 0:
             out[mask, c] = np.interp(at[mask], time, duty[:, c])
+        else:
+            pick = np.minimum if bracket < 0 else np.maximum
+            out[mask, c] = pick(duty[before[mask], c], duty[after[mask], c])
     return out
 
 

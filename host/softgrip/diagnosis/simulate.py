@@ -33,6 +33,7 @@ class Simulator:
         self.shift = 0
         self.supply0 = 0.0             # Pa gauge in the supply when the log starts (set by the dataset)
         self.interpolate = False       # rebuild recomputed (PID) duties by interpolation instead of holding
+        self.bracket = 0               # -1 / +1: rebuild them from the lower / higher neighbouring row instead
         self.duty_ticks = duty_at_ticks(log.time, log.duty, self.n_ticks)
         self.pump_ticks = duty_at_ticks(log.time, log.pump[:, None], self.n_ticks)[:, 0]
         self.period, self.min_pulse = timing(log.settings)
@@ -49,7 +50,7 @@ class Simulator:
         if self._coils is None:
             cols = []
             for c in range(self.log.channels):
-                key = (c, int(self.phase[c]), self.shift, self.interpolate)
+                key = (c, int(self.phase[c]), self.shift, self.interpolate, self.bracket)
                 if key not in self._coil_cache:
                     if len(self._coil_cache) > 32 * self.log.channels:
                         self._coil_cache.clear()
@@ -67,14 +68,15 @@ class Simulator:
         self._coils = None
 
     # Moves every logged command change by `ticks` (the frame-timing sensitivity of the replay); with
-    # interpolate, the duty of rows the firmware recomputes every tick is interpolated between rows.
-    def set_shift(self, ticks: int, interpolate: bool = False) -> None:
-        if ticks == self.shift and interpolate == self.interpolate:
+    # interpolate, the duty of rows the firmware recomputes every tick is interpolated between rows; with
+    # bracket -1 / +1 it is the lower / higher of the two rows around the tick (duty_at_ticks).
+    def set_shift(self, ticks: int, interpolate: bool = False, bracket: int = 0) -> None:
+        if ticks == self.shift and interpolate == self.interpolate and bracket == self.bracket:
             return
-        self.shift, self.interpolate = int(ticks), bool(interpolate)
+        self.shift, self.interpolate, self.bracket = int(ticks), bool(interpolate), int(bracket)
         off = self.shift * TICK
         self.duty_ticks = duty_at_ticks(self.log.time, self.log.duty, self.n_ticks, off,
-                                        self.log.continuous if interpolate else None)
+                                        self.log.continuous if interpolate or bracket else None, self.bracket)
         self.pump_ticks = duty_at_ticks(self.log.time, self.log.pump[:, None], self.n_ticks, off)[:, 0]
         self._coils = None
 

@@ -37,12 +37,14 @@ typedef struct {
     int cmd, act, drv_on, phase, on_ticks, since;
 } Chan;
 
-/* firmware valve_pwm.cpp on_ticks_for */
+/* firmware valve_pwm.h on_ticks_fast: duty x round(period 65536 / 10000), rounded >> 16 */
 static int on_ticks_for(double duty, int period, int mp) {
     int d = (int)(duty * 10000.0 + 0.5), on, off;
+    long scale = (long)((float)period * (65536.0f / 10000.0f) + 0.5f);
     if (d > 10000) d = 10000;
     if (d < 0) d = 0;
-    on = (int)(((long)d * period + 5000) / 10000);
+    on = (int)(((long)d * scale + 0x8000L) >> 16);
+    if (on > period) on = period;
     if (on > 0 && on < mp) on = (on * 2 >= mp) ? mp : 0;
     off = period - on;
     if (off > 0 && off < mp) on = (off * 2 >= mp) ? period - mp : period;

@@ -1,11 +1,34 @@
 """Recording telemetry into a log while something else happens (a wait, an experiment)."""
 from __future__ import annotations
 
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import asdict
 
 from .client import Device
 from .logs import LogWriter
+
+
+# Holds Ctrl-C back until the block is done, then delivers it: frames taken from the device's queue are written
+# before a KeyboardInterrupt can leave them nowhere (the block waits at most one pump's timeout). Main thread
+# only (where Python delivers signals); elsewhere the block runs as it is.
+@contextmanager
+def _ctrl_c_after():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    hit = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+        if hit and callable(old):
+            old(signal.SIGINT, None)
+        elif hit and old == signal.SIG_DFL:
+            signal.raise_signal(signal.SIGINT)
 
 
 class Recorder:
@@ -23,15 +46,17 @@ class Recorder:
         self.dev.drain_telemetry()
         self.dev.set_telemetry_rate(rate_hz)
 
-    # Writes what has arrived; waits up to `wait` s for the first frame. Returns the frames written.
+    # Writes what has arrived; waits up to `wait` s for the first frame. Returns the frames written. Ctrl-C
+    # meanwhile takes effect when the frames are written.
     def pump(self, wait: float = 0.05) -> int:
-        first = self.dev.read_telemetry(timeout=wait)
-        batch = [first] if first is not None else []
-        batch += self.dev.drain_telemetry()
-        if batch:
-            angles = self.angle_source(batch) if self.angle_source else None
-            self.writer.write(batch, angles)
-            self.frames += len(batch)
+        with _ctrl_c_after():
+            first = self.dev.read_telemetry(timeout=wait)
+            batch = [first] if first is not None else []
+            batch += self.dev.drain_telemetry()
+            if batch:
+                angles = self.angle_source(batch) if self.angle_source else None
+                self.writer.write(batch, angles)
+                self.frames += len(batch)
         return len(batch)
 
     # Records for `seconds` (calling tick(elapsed) between pumps, if given).
@@ -44,16 +69,17 @@ class Recorder:
 
     # Stops telemetry, writes every frame still queued, closes the log (also after Ctrl-C or unplug).
     def close(self, **extra) -> None:
-        try:
-            self.dev.set_telemetry_rate(0)
-        except Exception:
-            pass
-        rest = self.dev.drain_telemetry()
-        if rest:
-            self.writer.write(rest, self.angle_source(rest) if self.angle_source else None)
-            self.frames += len(rest)
-        self.writer.close(device_gaps=self.dev.gaps, rx_decode_errors=self.dev.decode_errors,
-                          host_frame_errors=self.dev.decoder.errors, **extra)
+        with _ctrl_c_after():
+            try:
+                self.dev.set_telemetry_rate(0)
+            except Exception:
+                pass
+            rest = self.dev.drain_telemetry()
+            if rest:
+                self.writer.write(rest, self.angle_source(rest) if self.angle_source else None)
+                self.frames += len(rest)
+            self.writer.close(device_gaps=self.dev.gaps, rx_decode_errors=self.dev.decode_errors,
+                              host_frame_errors=self.dev.decoder.errors, **extra)
 
     def __enter__(self):
         return self

@@ -1,6 +1,7 @@
 """The device client against a scripted board on a real pty."""
 import time
 
+import numpy as np
 import pytest
 
 from softgrip import protocol as P
@@ -158,3 +159,31 @@ def test_garbage_between_frames_does_not_disturb_commands(board):
         board.write(b"\x55" * 300 + b"\x00" + b"\x02\xff\xff\x00")
         dev.set_pressure(1, 30e3)
         assert dev.decoder.errors >= 1
+
+
+def test_recorder_writes_the_frames_it_took_before_ctrl_c_acts(board, tmp_path):
+    # Ctrl-C while pump() holds frames taken from the queue: they are written first, then KeyboardInterrupt.
+    import os
+    import signal
+
+    from softgrip.logs import read_log
+    from softgrip.recording import Recorder, _ctrl_c_after
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with _ctrl_c_after():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)
+            reached.append(True)                     # the signal waited for the block
+    with Device.open(board.port) as dev:
+        rec = Recorder(dev, tmp_path / "r.csv", 200.0)
+        while rec.frames < 20:
+            rec.pump(0.1)
+        dev.read_telemetry = lambda timeout: (os.kill(os.getpid(), signal.SIGINT), Device.read_telemetry(dev, timeout))[1]
+        with pytest.raises(KeyboardInterrupt):
+            rec.pump(0.1)
+        taken = rec.frames
+        rec.close(interrupted=True)
+    assert reached and taken > 20
+    log = read_log(tmp_path / "r.csv")
+    assert len(log) == rec.frames and np.all(np.diff(log.counter) == 1)

@@ -36,7 +36,7 @@ inline void derive(Timing& t) {
 void configure();
 // Current timing.
 const Timing& timing();
-// Restarts the shared PWM phase (the channels' periods are staggered from it: channel::phase_of).
+// Restarts the shared PWM phase (the channels' periods are staggered from it: channel::phase_before).
 void reset_phase();
 // Called once per tick before the drivers step: wraps the shared phase at the period.
 inline void begin_tick();

@@ -3,6 +3,9 @@
 Vertical layout of a chamber segment, from the gripping (strain-limiting) side up:
 bottom layer `bottom` | airbag of depth H | top face = height - bottom - H.
 Across the width: sidewall d | airbag length b | sidewall d, so W = b + 2 d (seed Eq. 15).
+Grooves (width g, depth groove_depth) are cut from the top face between neighbouring airbags across the whole
+width; the air passage (a square of side sqrt(passage_area)) runs along the finger's centre line on top of the
+strain-limiting layer, from the fixed end through every airbag. softgrip.plant.solid turns this into boxes.
 Along the finger: end | n airbags of width a on a pitch x | end, L = 2 end + (n - 1) x + a
 (checks with the final design: 2*14 + 7*12 + 3 = 115 mm). Between two airbags sit two walls
 of thickness d_w and a groove of width g: x = a + 2 d_w + g.
@@ -27,6 +30,7 @@ class FingerGeometry:
     height: float = 14 * MM         # total finger height
     bottom: float = 2 * MM          # strain-limiting layer under the airbags
     groove_width: float = 3 * MM    # g
+    groove_depth: float = 8 * MM    # groove cut from the top face down (seed 2.1 and 2.3 (7): 8 mm)
     end_length: float = 14 * MM     # each end (seed 2.3 (11))
     passage_area: float = 4 * MM * MM  # airflow passage cross-section (the "-4" of seed Eq. 21)
 
@@ -41,6 +45,10 @@ class FingerGeometry:
     @property
     def top(self) -> float:
         return self.height - self.bottom - self.airbag_depth
+
+    @property
+    def passage_side(self) -> float:
+        return float(np.sqrt(self.passage_area))
 
     @property
     def length(self) -> float:
@@ -68,6 +76,9 @@ class FingerGeometry:
             problems.append(f"top face height - bottom - H = {self.top / MM:.2f} mm must be positive")
         if self.passage_area >= self.airbag_length * self.airbag_depth:
             problems.append("passage area must be smaller than the airbag wall b*H")
+        if self.groove_depth >= self.height - self.bottom - self.passage_side:
+            problems.append(f"groove depth {self.groove_depth / MM:.2f} mm must leave the strain-limiting layer and "
+                            f"the air passage ({(self.bottom + self.passage_side) / MM:.2f} mm) uncut")
         if problems:
             raise ValueError("; ".join(problems))
         return self

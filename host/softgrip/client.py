@@ -1,10 +1,10 @@
-"""The device client: one serial link to a softgrip board, a reader thread, acked commands, telemetry."""
+"""The device client: the API of one softgrip board (channels, settings, status, telemetry) over a FrameLink
+(reader thread, framing, acks and retries; softgrip.link) and a Session (heartbeat, link watchdog; softgrip.session)."""
 from __future__ import annotations
 
 import queue
-import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -12,31 +12,12 @@ import serial
 
 from . import protocol as P
 from .errors import SoftgripError
-from .protocol.codec import DecodeError
-from .protocol.telemetry import MSG_ID as TELEMETRY_ID
-from .protocol.telemetry import Telemetry, TelemetryDecoder
+from .link import CommandRefused, DeviceLost, FrameLink
+from .protocol.telemetry import Telemetry
+from .session import Session
 from .transport import DEFAULT_BAUD, open_link, resets_on_open
 
 __all__ = ["Device", "CommandRefused", "DeviceLost", "Identity", "Status", "Telemetry"]
-
-_ACK = P.MESSAGES["ACK"].id
-# Commands whose work takes longer than a frame's round trip (EEPROM writes: ~3.4 ms a byte on the AVR).
-SLOW_COMMANDS = {"SAVE_SETTINGS": 3.0, "RESET_SETTINGS": 1.0}
-_REPLIES = {P.MESSAGES[n].id for n in ("IDENTIFY", "SETTING", "STATUS")}
-
-
-class CommandRefused(SoftgripError):
-    """The board answered a command with a nack."""
-
-    def __init__(self, command: str, status: int):
-        self.command = command
-        self.status = status
-        name = P.Status(status).name if status in P.Status._value2member_map_ else f"code {status}"
-        super().__init__(f"the board refused {command}: {name}")
-
-
-class DeviceLost(SoftgripError):
-    """The link went away (unplugged, closed by the other end)."""
 
 
 @dataclass
@@ -85,47 +66,43 @@ def channel_fault_names(bits: int) -> list[str]:
     return [f.name for f in P.ChannelFault if bits >> f.value & 1]
 
 
-@dataclass
-class _Pending:
-    msg_id: int
-    event: threading.Event = field(default_factory=threading.Event)
-    status: int | None = None
-
-
 class Device:
     """A softgrip board on a serial link. Use Device.open(...) as a context manager."""
 
     def __init__(self, link: serial.SerialBase, port: str = "", ack_timeout: float = 0.25, retries: int = 3):
-        self.link = link
         self.port = port
-        self.ack_timeout = ack_timeout
-        self.retries = retries
         self.identity: Identity | None = None
-        self.decoder = P.FrameDecoder()
-        self.telemetry_decoder = TelemetryDecoder()
-        self.telemetry: queue.Queue = queue.Queue()
-        self.gaps = 0                     # telemetry frames missing (counter jumps)
-        self.decode_errors = 0            # verified frames whose payload did not fit their message
-        self._subscribers: list[Callable[[Telemetry], None]] = []
-        self._send_lock = threading.Lock()
-        self._command_lock = threading.RLock()   # one command (and its reply) at a time
-        self._seq = 0
-        self._pending: dict[int, _Pending] = {}
-        self._replies: dict[int, dict] = {}
-        self._reply_event = threading.Condition()
-        self._last_counter: int | None = None
-        self._error: Exception | None = None
-        self._closing = threading.Event()
-        self._heartbeat: threading.Thread | None = None
-        self._session = threading.Event()
-        self._reader = threading.Thread(target=self._read_loop, name="softgrip-reader", daemon=True)
-        self._reader.start()
+        self.frames = FrameLink(link, port, ack_timeout, retries)
+        self.session = Session(self.frames)
+
+    # The pyserial object under the link (raw writes in tests).
+    @property
+    def link(self) -> serial.SerialBase:
+        return self.frames.serial
+
+    @property
+    def decoder(self) -> P.FrameDecoder:
+        return self.frames.decoder
+
+    @property
+    def telemetry(self) -> queue.Queue:
+        return self.frames.telemetry
+
+    @property
+    def gaps(self) -> int:
+        """Telemetry frames missing so far (counter jumps)."""
+        return self.frames.gaps
+
+    @property
+    def decode_errors(self) -> int:
+        """Verified frames whose payload did not fit their message."""
+        return self.frames.decode_errors
 
     # ------------------------------------------------------------------ opening
     @classmethod
     def open(cls, port: str, baud: int | None = None, timeout: float | None = None, boot_wait: float | None = None,
              resend: float | None = None, check_schema: bool = True) -> "Device":
-        """Opens the link, waits for IDENTIFY across the board's auto-reset, checks the schema hash.
+        """Opens the link, waits for IDENTIFY across the board's auto-reset, checks the schema hash (times in s).
 
         On a serial device (which a stock Mega answers by resetting into its stk500v2 bootloader) nothing is sent
         for `boot_wait` s, because bytes keep the bootloader in its loop for ~5 s more; the firmware announces
@@ -151,15 +128,15 @@ class Device:
         # The firmware announces itself after a reset; otherwise it answers IDENTIFY_REQUEST.
         ident = P.MESSAGES["IDENTIFY"].id
         deadline = time.monotonic() + timeout
-        reply = self._wait_reply(ident, min(boot_wait, timeout))
+        reply = self.frames.wait_reply(ident, min(boot_wait, timeout))
         next_send = time.monotonic()
         while reply is None and time.monotonic() < deadline:
             if time.monotonic() >= next_send:
-                self._send("IDENTIFY_REQUEST")
+                self.frames.send("IDENTIFY_REQUEST")
                 next_send = time.monotonic() + resend
-            reply = self._wait_reply(ident, min(0.05, max(0.0, deadline - time.monotonic())))
+            reply = self.frames.wait_reply(ident, min(0.05, max(0.0, deadline - time.monotonic())))
         if reply is None:
-            self._raise_if_lost()
+            self.frames.raise_if_lost()
             raise SoftgripError(f"no softgrip firmware answered on {self.port} within {timeout:g} s "
                                 "(wrong port or baud, or flash it with `softgrip flash`)")
         return Identity(
@@ -181,155 +158,23 @@ class Device:
 
     # Ends the session (channels keep their state; the board's link watchdog is disarmed) and closes the link.
     def close(self) -> None:
-        if self._closing.is_set():
+        if self.frames.closing.is_set():
             return
-        if self._session.is_set() and self._error is None:
+        if self.session.is_open and self.frames.error is None:
             try:
-                self.end_session()
+                self.session.close()
             except SoftgripError:
                 pass
-        self._closing.set()
-        self._reader.join(timeout=1.0)
-        try:
-            self.link.close()
-        except Exception:
-            pass
-
-    # ------------------------------------------------------------------ reader
-    def _read_loop(self) -> None:
-        while not self._closing.is_set():
-            try:
-                data = self.link.read(max(1, self.link.in_waiting))
-            except (serial.SerialException, OSError, TypeError, AttributeError) as exc:
-                if not self._closing.is_set():
-                    self._lost(exc)
-                return
-            if data:
-                self._dispatch(self.decoder.feed(data), time.time())
-
-    def _dispatch(self, frames: list[P.Frame], now: float) -> None:
-        for fr in frames:
-            if fr.msg_id == TELEMETRY_ID:
-                try:
-                    t = self.telemetry_decoder.decode(fr.payload, now)
-                except DecodeError:
-                    self.decode_errors += 1
-                    continue
-                self._count_gap(t.counter)
-                self.telemetry.put(t)
-                for cb in self._subscribers:
-                    cb(t)
-            elif fr.msg_id == _ACK:
-                if len(fr.payload) != 3:
-                    self.decode_errors += 1
-                    continue
-                ack_seq, ack_id, status = fr.payload
-                pending = self._pending.get(ack_seq)
-                if pending is not None and pending.msg_id == ack_id:
-                    pending.status = status
-                    pending.event.set()
-            elif fr.msg_id in _REPLIES:
-                try:
-                    _, values = P.decode_payload(fr.msg_id, fr.payload)
-                except DecodeError:
-                    self.decode_errors += 1
-                    continue
-                with self._reply_event:
-                    self._replies[fr.msg_id] = values
-                    self._reply_event.notify_all()
-            else:
-                self.decode_errors += 1
-
-    def _count_gap(self, counter: int) -> None:
-        if self._last_counter is not None:
-            missing = (counter - self._last_counter - 1) & 0xFFFF
-            if missing and missing < 0x8000:
-                self.gaps += missing
-        self._last_counter = counter
-
-    def _lost(self, exc: Exception) -> None:
-        self._error = DeviceLost(f"lost the board on {self.port}: {exc}".splitlines()[0])
-        self._session.clear()
-        for p in list(self._pending.values()):
-            p.event.set()
-        with self._reply_event:
-            self._reply_event.notify_all()
-        self.telemetry.put(None)
-
-    def _raise_if_lost(self) -> None:
-        if self._error is not None:
-            raise self._error
+        self.frames.close()
 
     # Resubscribes after a DeviceLost by opening the same port again; returns the new Device.
     def reconnect(self, timeout: float | None = None) -> "Device":
         self.close()
         return Device.open(self.port, self.link.baudrate, timeout)
 
-    # ------------------------------------------------------------------ sending
-    def _next_seq(self) -> int:
-        self._seq = (self._seq + 1) & 0xFF
-        return self._seq
-
-    def _send(self, name: str, seq: int | None = None, **values) -> int:
-        self._raise_if_lost()
-        spec = P.MESSAGES[name]
-        payload = P.encode_payload(name, **values)
-        with self._send_lock:
-            seq = self._next_seq() if seq is None else seq
-            try:
-                self.link.write(P.encode_frame(seq, spec.id, payload))
-            except (serial.SerialException, OSError) as exc:
-                self._lost(exc)
-                raise self._error from None
-        return seq
-
-    def _wait_reply(self, msg_id: int, timeout: float) -> dict | None:
-        deadline = time.monotonic() + timeout
-        with self._reply_event:
-            while msg_id not in self._replies:
-                left = deadline - time.monotonic()
-                if left <= 0 or self._error is not None:
-                    return None
-                self._reply_event.wait(left)
-            return self._replies.pop(msg_id)
-
     def command(self, name: str, reply: str | None = None, **values) -> dict | None:
         """Sends a command and waits for its ack, retrying on silence; raises CommandRefused on a nack."""
-        with self._command_lock:
-            return self._command(name, reply, values)
-
-    def _command(self, name: str, reply: str | None, values: dict) -> dict | None:
-        spec = P.MESSAGES[name]
-        try:
-            P.encode_payload(name, **values)
-        except ValueError as exc:
-            raise SoftgripError(f"{name}: {exc}") from None
-        with self._send_lock:
-            seq = self._next_seq()
-            pending = _Pending(spec.id)
-            self._pending[seq] = pending
-        reply_id = P.MESSAGES[reply].id if reply else None
-        try:
-            for _ in range(self.retries + 1):
-                if reply_id is not None:
-                    with self._reply_event:
-                        self._replies.pop(reply_id, None)
-                self._send(name, seq, **values)
-                if pending.event.wait(max(self.ack_timeout, SLOW_COMMANDS.get(name, 0.0))):
-                    break
-            self._raise_if_lost()
-            if pending.status is None:
-                raise SoftgripError(f"no answer from the board to {name} after {self.retries + 1} tries")
-            if pending.status != P.Status.OK:
-                raise CommandRefused(name, pending.status)
-            if reply_id is not None:
-                got = self._wait_reply(reply_id, self.ack_timeout)
-                if got is None:
-                    raise SoftgripError(f"the board acked {name} but sent no {reply}")
-                return got
-            return None
-        finally:
-            self._pending.pop(seq, None)
+        return self.frames.command(name, reply, **values)
 
     # ------------------------------------------------------------------ channels
     def _wire_channel(self, ch: int | str | None) -> int:
@@ -387,28 +232,15 @@ class Device:
         self.command("SET_TELEMETRY", rate=int(round(hz)))
 
     def start_session(self, heartbeat_period: float | None = None) -> None:
-        """Opens a session (arms the board's link watchdog) and keeps it fed from a heartbeat thread."""
+        """Opens a session (arms the board's link watchdog) and keeps it fed every heartbeat_period s
+        (default: a fifth of the board's link_timeout)."""
         if heartbeat_period is None:
             heartbeat_period = max(0.02, self.get_setting("link_timeout") / 5.0)
-        self.command("SESSION", open=1)
-        self._session.set()
-        if self._heartbeat is None or not self._heartbeat.is_alive():
-            self._heartbeat = threading.Thread(target=self._beat, args=(heartbeat_period,),
-                                               name="softgrip-heartbeat", daemon=True)
-            self._heartbeat.start()
+        self.session.open(heartbeat_period)
 
     def end_session(self) -> None:
-        self._session.clear()
-        self.command("SESSION", open=0)
-
-    def _beat(self, period: float) -> None:
-        while self._session.is_set() and not self._closing.wait(period):
-            if not self._session.is_set():
-                return
-            try:
-                self._send("HEARTBEAT")
-            except SoftgripError:
-                return
+        """Closes the session: the board's link watchdog is disarmed, the channels keep their state."""
+        self.session.close()
 
     # ------------------------------------------------------------------ settings
     @staticmethod
@@ -467,10 +299,10 @@ class Device:
         try:
             t = self.telemetry.get(timeout=timeout)
         except queue.Empty:
-            self._raise_if_lost()
+            self.frames.raise_if_lost()
             return None
         if t is None:
-            self._raise_if_lost()
+            self.frames.raise_if_lost()
         return t
 
     def drain_telemetry(self) -> list[Telemetry]:
@@ -485,4 +317,5 @@ class Device:
                 out.append(t)
 
     def subscribe(self, callback: Callable[[Telemetry], None]) -> None:
-        self._subscribers.append(callback)
+        """Calls callback(telemetry) from the reader thread for every telemetry frame."""
+        self.frames.subscribe(callback)

@@ -8,7 +8,7 @@ from .. import protocol as P
 from ..protocol.telemetry import TelemetryDecoder
 from . import Figure
 
-TARGET = 100_000   # frames/s, issue 3
+TARGET = 100_000   # frames/s the host decodes at least (a 500 Hz board uses 0.5 % of it)
 
 
 def _stream(frames: int, channels: int = 4) -> bytes:

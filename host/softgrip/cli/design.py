@@ -36,6 +36,8 @@ def register(subparsers) -> None:
     tb = sub.add_parser("table", help="the model beside the paper's Tables 1, 2, 4, 5, with errors")
     tb.add_argument("--json", action="store_true", help="print JSON")
     tb.set_defaults(func=_table)
+    from .mould import add_mould_action
+    add_mould_action(sub)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 

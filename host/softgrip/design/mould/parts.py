@@ -70,6 +70,10 @@ class Mould:
     def casting_volume(self) -> float:
         return self.body_cavity().volume() + self.base_cavity().volume()
 
+    # The air passage of the finger solid as one solid (where the tube socket meets it, the pin forms it).
+    def passage_solid(self) -> Manifold:
+        return Manifold.batch_boolean([box(b.lo, b.hi) for b in self.finger.passage], _union())
+
     # The cores the lid carries (airbags and passage rib, plate excluded), as one solid.
     def cores(self) -> Manifold:
         g, o = self.geometry, self.options
@@ -125,8 +129,8 @@ def _build(solid: FingerSolid, o: MouldOptions) -> Mould:
     body = body - Manifold.batch_boolean(sockets + [pin_hole, bolt_cuts], _union())
 
     # Port pin: head outside the inlet wall, shaft through it to the socket depth.
-    shaft = rod_x(x0, depth, o.tube_od, 0.0, z_port)
-    head = rod_x(x0 - o.head, x0 + EPS, o.tube_od + 4 * MM, 0.0, z_port)
+    shaft = rod_x(x0 - o.head / 2.0, depth, o.tube_od, 0.0, z_port)
+    head = rod_x(x0 - o.head, x0, o.tube_od + 4 * MM, 0.0, z_port)
     pin = shaft + head
     # Core lid: plate, drafted airbag cores, passage rib (less the pin where the socket meets it), keys; holes.
     plate = box((x0, y0, g.bottom - o.shell), (x1, y1, g.bottom))

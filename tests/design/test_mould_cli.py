@@ -17,8 +17,9 @@ def test_final_design_writes_every_part_preview_and_sheet(tmp_path):
     r = sg("--out", str(out), "--density", "1.08g/cm3")
     assert r.returncode == 0, r.stderr
     names = {p.name for p in out.iterdir()}
-    assert names == {f"{p}.{e}" for p in PARTS for e in ("stl", "3mf")} | {"preview.png", "casting.md"}
-    assert (out / "preview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert names == {f"{p}.{e}" for p in PARTS for e in ("stl", "3mf")} | {"preview.png", "section.png", "casting.md"}
+    for png in ("preview.png", "section.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for p in PARTS:
         assert topology(*read_stl((out / f"{p}.stl").read_bytes())).solid
     sheet = (out / "casting.md").read_text()

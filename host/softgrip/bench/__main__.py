@@ -13,7 +13,7 @@ from pathlib import Path
 from . import Figure
 from . import __path__ as PACKAGE_PATH
 
-ORDER = ["firmware", "host", "emulator", "plant", "design", "diagnosis", "material"]
+ORDER = ["firmware", "host", "emulator", "plant", "design", "mould", "diagnosis", "material"]
 
 
 def _modules(only: list[str] | None):

@@ -27,8 +27,8 @@ def add_mould_action(sub) -> None:
     p.add_argument("--draft", type=float, default=1.0, help="draft of the cores and groove ribs in degrees (default 1)")
     p.add_argument("--density", default=None,
                    help="silicone density, e.g. 1.08g/cm3 or 1080kg/m3 (default: 1.07 g/cm3, an estimate)")
-    p.add_argument("--no-preview", action="store_true", help="skip preview.png")
-    p.add_argument("--out", required=True, help="directory for the parts, preview.png and casting.md")
+    p.add_argument("--no-preview", action="store_true", help="skip preview.png and section.png")
+    p.add_argument("--out", required=True, help="directory for the parts, pictures and casting.md")
     p.set_defaults(func=_mould)
 
 

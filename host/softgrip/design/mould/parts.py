@@ -46,20 +46,23 @@ class Mould:
     finger: FingerSolid
     parts: dict                              # name -> Part, in casting order
     keys: list = field(default_factory=list)     # (x, y) of each key axis, m
-    sockets: list = field(default_factory=list)  # (x, y) of each socket axis, m
     bolts: list = field(default_factory=list)    # (x, y) of each bolt hole, m
     vents: list = field(default_factory=list)    # (x, y, diameter)
     pour: tuple = ()                             # (x, y, diameter)
     port: tuple = ()                             # (z of the axis, radius, depth) of the tube socket
     socket_solid: Manifold | None = None         # the tube socket inside the finger (x = 0 .. depth)
+    _cache: dict = field(default_factory=dict, repr=False)
 
     # The cast finger body: the region over the base layer that the assembled body mould, lid and pin leave empty.
     def body_cavity(self) -> Manifold:
+        if "body" in self._cache:
+            return self._cache["body"]
         g = self.geometry
         region = box((0.0, -g.width / 2, g.bottom), (g.length, g.width / 2, g.height))
         p = self.parts
-        return region - Manifold.batch_boolean([p["body_mould"].solid, p["core_lid"].solid, p["port_pin"].solid],
-                                               _union())
+        self._cache["body"] = region - Manifold.batch_boolean(
+            [p["body_mould"].solid, p["core_lid"].solid, p["port_pin"].solid], _union())
+        return self._cache["body"]
 
     # The cast base layer: the region under the body that the tray leaves empty.
     def base_cavity(self) -> Manifold:
@@ -162,7 +165,7 @@ def _build(solid: FingerSolid, o: MouldOptions) -> Mould:
         "tray": Part("tray", "base-layer tray", tray, _translate(dz=o.shell)),
     }
     socket = shaft ^ box((0.0, -hw, g.bottom), (depth, hw, g.height))
-    return Mould(g, o, solid, parts, keys=keys, sockets=list(keys), bolts=bolts, vents=vents,
+    return Mould(g, o, solid, parts, keys=keys, bolts=bolts, vents=vents,
                  pour=(pour_x, 0.0, pour_d), port=(z_port, r, depth), socket_solid=socket)
 
 

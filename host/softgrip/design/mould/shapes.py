@@ -63,26 +63,27 @@ class Topology:
     closed: bool      # every edge borders exactly two triangles
     oriented: bool    # every edge is walked once each way (consistent winding)
     volume: float     # signed volume of the surface; positive when the normals point out
-    shells: int       # connected pieces
+    shells: int       # connected pieces (0: not counted)
 
     @property
     def solid(self) -> bool:
-        return self.closed and self.oriented and self.volume > 0.0 and self.shells == 1
+        return self.closed and self.oriented and self.volume > 0.0 and self.shells in (0, 1)
 
 
 # Topology of a triangle surface given as indexed triangles (vertices already merged).
-def topology(vertices: np.ndarray, triangles: np.ndarray) -> Topology:
+def topology(vertices: np.ndarray, triangles: np.ndarray, count_shells: bool = True) -> Topology:
     t = np.asarray(triangles, dtype=np.int64)
     directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    undirected = np.sort(directed, axis=1)
-    _, counts = np.unique(undirected, axis=0, return_counts=True)
+    n = int(t.max()) + 1 if len(t) else 1
+    lo, hi = directed.min(axis=1), directed.max(axis=1)
+    _, counts = np.unique(lo * n + hi, return_counts=True)
     closed = bool(len(t)) and bool(np.all(counts == 2))
-    _, dcounts = np.unique(directed, axis=0, return_counts=True)
+    _, dcounts = np.unique(directed[:, 0] * n + directed[:, 1], return_counts=True)
     oriented = closed and bool(np.all(dcounts == 1))
     v = np.asarray(vertices, dtype=float)
     a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
     volume = float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
-    return Topology(closed, oriented, volume, _shells(len(v), directed))
+    return Topology(closed, oriented, volume, _shells(len(v), directed) if count_shells else 0)
 
 
 def _shells(n_vertices: int, edges: np.ndarray) -> int:

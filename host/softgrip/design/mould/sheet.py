@@ -35,10 +35,10 @@ def casting_sheet(mould: Mould) -> str:
         row("2 strain-limiting base layer (tray)", base),
         row("finger", total),
         "",
-        f"The finger solid holds {reference * 1e6:.2f} cm^3 of silicone; the casting takes "
-        f"{(total - reference) * 1e6:+.3f} cm^3 of that ({(total / reference - 1) * 100:+.2f} %): the tube fills its "
-        f"{o.tube_od / MM:g} mm socket ({depth / MM:g} mm deep), the draft of {o.draft_deg:g} deg keeps each core's "
-        "mid-depth section.",
+        f"The finger solid (softgrip.plant.solid) holds {reference * 1e6:.2f} cm^3 of silicone; the casting is "
+        f"{abs(total - reference) * 1e6:.3f} cm^3 ({abs(total / reference - 1) * 100:.2f} %) "
+        f"{'less' if total < reference else 'more'}: the tube fills its {o.tube_od / MM:g} mm socket "
+        f"({depth / MM:g} mm deep), and the {o.draft_deg:g} deg draft keeps each core's section at mid-depth.",
         "",
         "## Pour order",
         "",

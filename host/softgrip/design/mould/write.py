@@ -5,23 +5,24 @@ from pathlib import Path
 
 from .export import stl_bytes, threemf_bytes
 from .parts import Mould
-from .preview import preview_png
+from .preview import preview_png, section_png
 from .shapes import mesh_arrays, topology
 from .sheet import casting_sheet
 
 
-# File name -> content of every output of a mould: STL and 3MF per part, preview.png, casting.md.
+# File name -> content of every output of a mould: STL and 3MF per part, preview.png and section.png, casting.md.
 def mould_files(mould: Mould, preview: bool = True) -> dict[str, bytes]:
     files = {}
     for part in mould.parts.values():
         v, t = mesh_arrays(part.printed())
-        top = topology(v, t)
+        top = topology(v, t, count_shells=False)
         if not top.solid:
             raise RuntimeError(f"mould part {part.name} is not a closed, oriented solid: {top}")
         files[f"{part.name}.stl"] = stl_bytes(v, t, part.name)
         files[f"{part.name}.3mf"] = threemf_bytes(v, t, part.name)
     if preview:
         files["preview.png"] = preview_png(mould)
+        files["section.png"] = section_png(mould)
     files["casting.md"] = casting_sheet(mould).encode()
     return files
 

@@ -214,3 +214,17 @@ def test_a_cavity_no_core_can_leave_is_an_undercut():
     with pytest.raises(MouldError, match="groove 1 does not open on the top face"):
         check_printable(replace(s, grooves=(blind,) + s.grooves[1:]), MouldOptions())
     check_printable(s, MouldOptions())  # the real solid passes
+
+
+@pytest.mark.parametrize("changes", [dict(n_airbags=1), dict(n_airbags=2),
+                                     dict(width=22 * MM, pitch=14 * MM, airbag_width=5 * MM),
+                                     dict(passage_area=9 * MM * MM, groove_depth=6 * MM),
+                                     dict(height=20 * MM, airbag_depth=15 * MM, groove_depth=12 * MM)],
+                         ids=["n1", "n2", "wide", "big passage", "deep"])
+def test_other_designs_give_solid_parts_and_the_finger(changes):
+    g = replace(final_design(), **changes)
+    mould = build_mould(g)
+    for part in mould.parts.values():
+        assert topology(*mesh_arrays(part.printed())).solid, part.name
+    socket = (mould.socket_solid - mould.passage_solid()).volume()
+    assert mould.casting_volume() + socket == pytest.approx(finger_solid(g).silicone_volume, rel=2e-3)

@@ -1,6 +1,7 @@
 """`softgrip design mould`: the printable mould of a finger design (lengths in mm unless a unit is given)."""
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -57,6 +58,8 @@ def _mould(args) -> int:
         raise SoftgripError(str(exc)) from None
     changes = {field: getattr(args, flag.replace("-", "_")) * MM for flag, field in {**_GEOM_FLAGS, **_EXTRA_FLAGS}.items()
                if getattr(args, flag.replace("-", "_")) is not None}
+    if not all(math.isfinite(v) for v in changes.values()):
+        raise SoftgripError("design lengths must be finite numbers (mm)")
     if args.n is not None:
         changes["n_airbags"] = args.n
     if args.passage is not None:

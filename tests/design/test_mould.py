@@ -9,7 +9,7 @@ from manifold3d import Manifold
 
 from softgrip.design.mould import MouldError, MouldOptions, build_mould, check_printable
 from softgrip.design.mould.export import read_3mf, read_stl
-from softgrip.design.mould.shapes import box, mesh_arrays, rod_z, solid_of, topology
+from softgrip.design.mould.shapes import box, drafted_box, mesh_arrays, rod_z, solid_of, topology
 from softgrip.design.mould.write import mould_files
 from softgrip.plant.geometry import MM, final_design, initial_design
 from softgrip.plant.solid import Box, finger_solid
@@ -228,3 +228,22 @@ def test_other_designs_give_solid_parts_and_the_finger(changes):
         assert topology(*mesh_arrays(part.printed())).solid, part.name
     socket = (mould.socket_solid - mould.passage_solid()).volume()
     assert mould.casting_volume() + socket == pytest.approx(finger_solid(g).silicone_volume, rel=2e-3)
+
+
+def test_the_built_cores_and_ribs_release_along_their_pull(final):
+    g = final.geometry
+    # Cores leave through the open face (-z): no section of a core higher up reaches past the section below it.
+    cores = final.cores()
+    zs = np.linspace(g.bottom + 0.01 * MM, g.bottom + g.airbag_depth - 0.01 * MM, 12)
+    for lo, hi in zip(zs[:-1], zs[1:]):
+        assert (cores.slice(hi) - cores.slice(lo)).area() < 1e-12
+    # The cast body leaves the body mould through the open face (-z): inside the cavity window the mould's
+    # section (the groove ribs) only shrinks downwards.
+    window = box((0.0, -g.width / 2, g.bottom), (g.length, g.width / 2, g.height))
+    inside = final.parts["body_mould"].solid ^ window
+    zs = np.linspace(g.height - 0.01 * MM, g.height - g.groove_depth + 0.01 * MM, 10)
+    for upper, lower in zip(zs[:-1], zs[1:]):
+        assert (inside.slice(lower) - inside.slice(upper)).area() < 1e-12
+    # A core built the wrong way round (widest at its tip) would not pass.
+    wrong = drafted_box(final.finger.airbags[0], 0.02, root_low=False)
+    assert (wrong.slice(g.bottom + g.airbag_depth - 1 * MM) - wrong.slice(g.bottom + 1 * MM)).area() > 0

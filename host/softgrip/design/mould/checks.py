@@ -66,7 +66,6 @@ def check_printable(solid: FingerSolid, opts: MouldOptions) -> None:
                ("groove rib tip (groove width less draft)", rib_tip), ("mould shell", opts.shell)]
     # Silicone walls of the cast finger.
     half_a = 0.5 * slope * g.airbag_depth
-    half_g = 0.5 * slope * g.groove_depth
     z_a = (g.bottom, g.bottom + g.airbag_depth)
     z_g = (g.height - g.groove_depth, g.height)
     lo, hi = max(z_a[0], z_g[0]), min(z_a[1], z_g[1])

@@ -97,7 +97,7 @@ def section_png(mould: Mould, dpi: int = 90) -> bytes:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    g, o = mould.geometry, mould.options
+    o = mould.options
     drop = -(o.shell + 4 * MM)  # the tray and base layer drawn this far below their place
     cast = {"silicone: body": (mould.body_cavity(), "#cccccc", 0.0), "silicone: base layer": (mould.base_cavity(), "#999999", drop)}
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.2), gridspec_kw={"width_ratios": [4, 1.4]})

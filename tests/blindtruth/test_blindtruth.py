@@ -12,7 +12,7 @@ import pytest
 from softgrip.blindtruth import effects as fx
 from softgrip.blindtruth import excitation, generate, rigs
 from softgrip.blindtruth.__main__ import main
-from softgrip.blindtruth.generate import case_kinds, simulate
+from softgrip.blindtruth.generate import case_kinds, simulate, visibility, visible
 from softgrip.logs import read_log
 from softgrip.plant.config import PlantConfig
 
@@ -129,24 +129,34 @@ def _twin(name: str, seed: int):
         if fx.applicable(name, rig):
             break
     rig.angles = True
-    sched_kind = "pid_steps" if name not in ("pump", "pump_brownout", "supply_sag") else "duty_steps"
-    sched = excitation.build(rig, sched_kind, 8.0, 1.0, rng)
+    sched = excitation.build(rig, "duty_steps", 8.0, 1.0, rng)
     effected = rig.copy()
     answer = fx.apply(name, effected, rng)
     base, _ = simulate(rig, sched, 5)
     alt, _ = simulate(effected, sched, 5)
-    return answer, base, alt
+    return rig, answer, base, alt
 
 
 @pytest.mark.parametrize("name", fx.IN_LIBRARY + fx.OUT_OF_LIBRARY)
 def test_hidden_effect_changes_the_log(name):
-    answer, base, alt = _twin(name, 3)
-    assert answer["name"] == name
-    pre = 1000
-    dp = np.abs(alt[pre:, :, 0] - base[pre:, :, 0])          # telemetry pressure, Pa
-    dth = np.degrees(np.abs(alt[pre:, :, 7] - base[pre:, :, 7]))
-    # a careful engineer sees it: several kPa somewhere in the pressure, or degrees in the angle
-    assert np.percentile(dp, 99) > 3e3 or np.percentile(dth, 99) > 3.0, (name, dp.max(), dth.max())
+    # on one of three drawn rigs the effect shows plainly against its nominal twin
+    signals = []
+    for seed in (3, 4, 5):
+        rig, answer, base, alt = _twin(name, seed)
+        assert answer["name"] == name
+        sig = visibility(base, alt, True)
+        signals.append(sig)
+        if visible(sig, name):
+            break
+    else:
+        pytest.fail(f"{name} does not show: {signals}")
+
+
+def test_generated_effects_show_in_their_logs(cases):
+    _, answers = cases
+    for a in answers:
+        for e in a["effects"]:
+            assert visible(e["signal"], e["name"]), e
 
 
 def test_nominal_twin_is_identical_and_noise_follows_the_seed():

@@ -29,6 +29,8 @@ def applicable(name: str, rig: Rig) -> bool:
         return pump_supply
     if name == "supply_coupling":
         return rig.nch >= 2
+    if name == "polytropic":          # the chamber's heat exchange shows in fast fills and in holds
+        return rig.glob["supply_kind"] == 1 and bool(rig.glob["exhaust_valves"])
     return True
 
 
@@ -129,7 +131,7 @@ def _tube(rig, rng):
 def _leak(rig, rng):
     c = _channel(rng, rig)
     ch = rig.chans[c]
-    q0 = _u(rng, 0.15, 0.5) * 1e-3 / 60.0      # m^3/s ANR at 200 kPa
+    q0 = _u(rng, 0.3, 1.0) * 1e-3 / 60.0       # m^3/s ANR at 200 kPa
     phi = _u(rng, 0.2, 0.8)                     # laminar share of the pressure drop at 200 kPa
     dp0 = 200e3
     ch["leak_a"] = phi * dp0 / q0
@@ -152,12 +154,13 @@ def _pump(rig, rng):
 
 
 def _polytropic(rig, rng):
-    f = _u(rng, 0.05, 0.15) if rng.random() < 0.6 else _u(rng, 6.0, 12.0)
+    f = _u(rng, 0.03, 0.1) if rng.random() < 0.5 else _u(rng, 30.0, 100.0)
     for ch in rig.chans:
         ch["ha"] *= f
     return {"name": "polytropic", "channel": None,
             "params": {"wall_heat_transfer_factor": f, "wall_heat_transfer_W_per_K": rig.chans[0]["ha"],
-                       "form": "energy equation with a different wall heat transfer (nearer adiabatic or isothermal)"}}
+                       "form": "energy equation with a different wall heat transfer (an insulated chamber, or a "
+                               "textile/foam insert that keeps the air near wall temperature)"}}
 
 
 def _creep(rig, rng):
@@ -243,9 +246,9 @@ def _tube_kink(rig, rng):
 
 def _pump_brownout(rig, rng):
     g = rig.glob
-    g["r_batt"] = _u(rng, 1.0, 2.0)
-    g["batt_drain"] = _u(rng, 0.04, 0.1)
-    g["batt_min"] = 7.0
+    g["r_batt"] = _u(rng, 1.5, 3.0)
+    g["batt_drain"] = _u(rng, 0.08, 0.2)
+    g["batt_min"] = 6.0
     return {"name": "pump_brownout", "channel": None,
             "params": {"battery_resistance_ohm": g["r_batt"], "drain_V_per_s": g["batt_drain"],
                        "form": "battery sags with pump current and runs down"}}
@@ -253,8 +256,8 @@ def _pump_brownout(rig, rng):
 
 def _sensor_warmup_drift(rig, rng):
     c = _channel(rng, rig)
-    amp = float(rng.choice([-1, 1])) * _u(rng, 0.006, 0.012)
-    tau = _u(rng, 6.0, 20.0)
+    amp = float(rng.choice([-1, 1])) * _u(rng, 0.008, 0.015)
+    tau = _u(rng, 5.0, 15.0)
     rig.chans[c]["drift_amp"] = amp
     rig.chans[c]["drift_tau"] = tau
     return {"name": "sensor_warmup_drift", "channel": c + 1,

@@ -36,18 +36,22 @@ def _draw_channels(rng) -> int:
 
 
 def _draw_kind(rng) -> str:
-    return str(rng.choice(["pump", "regulated", "hold"], p=[0.45, 0.25, 0.3]))
+    return str(rng.choice(["pump", "regulated", "hold"], p=[0.5, 0.2, 0.3]))
 
 
-def _effects_for(kind: str, idx: int, seed: int, rng) -> list[str]:
+def _effects_for(kind: str, slot: int, seed: int, rng) -> list[str]:
+    """Effect names of a case; `slot` counts the cases of this kind before it (singles and out-of-library
+    cases cycle through their lists in a seeded order, so 14 singles cover every in-library effect)."""
     if kind == "none":
         return []
     if kind == "single":
         order = list(fx.IN_LIBRARY)
         np.random.default_rng([seed, 0x51]).shuffle(order)
-        return [order[idx % len(order)]] if rng.random() < 0.8 else [str(rng.choice(fx.IN_LIBRARY))]
+        return [order[slot % len(order)]]
     if kind == "out":
-        return [str(rng.choice(fx.OUT_OF_LIBRARY))]
+        order = list(fx.OUT_OF_LIBRARY)
+        np.random.default_rng([seed, 0x0D]).shuffle(order)
+        return [order[slot % len(order)]]
     while True:
         a, b = (str(x) for x in rng.choice(fx.IN_LIBRARY, size=2, replace=False))
         if fx.GROUP[a] != fx.GROUP[b]:
@@ -175,37 +179,82 @@ def simulate(rig: Rig, sched: excitation.Schedule, seed: int, battery_v: float |
     return sim.run(glob, rig.chans, sched.mode, sched.val)
 
 
-def make_case(seed: int, idx: int, kind: str, folder: Path) -> dict:
-    """Draws, simulates and writes one case; returns its answer dict (with "folder")."""
-    rng = np.random.default_rng([seed, idx, 0xCA5E])
-    names = _effects_for(kind, idx, seed, rng)
-    rig = _rig_for(names, rng)
-    nominal = rig.copy()
-    answers = [fx.apply(n, rig, rng) for n in names]
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "model.toml").write_text(model_toml(nominal.model))
+def visibility(base, alt, angles: bool) -> dict:
+    """How plainly an effect shows in an open-loop probe: the 98th percentile over time and channels of
+    |effect - nominal twin| in the 20 ms mean of the pressure (kPa) and in the angle (degree), and the largest
+    raw pressure difference (kPa)."""
+    pre = int(PREROLL * 1000)
+    k = np.ones(20) / 20
+    a, b = alt[pre:, :, 0], base[pre:, :, 0]
+    smooth = np.stack([np.convolve(a[:, c] - b[:, c], k, mode="valid") for c in range(a.shape[1])], axis=1)
+    out = {"pressure_kPa": round(float(np.percentile(np.abs(smooth), 98)) / 1e3, 2),
+           "spike_kPa": round(float(np.abs(a - b).max()) / 1e3, 2)}
+    if angles:
+        out["angle_deg"] = round(float(np.degrees(np.percentile(np.abs(alt[pre:, :, 7] - base[pre:, :, 7]), 98))), 2)
+    return out
+
+
+def visible(sig: dict, name: str) -> bool:
+    """Whether a careful engineer would see the effect in the data (thresholds of the blind truth)."""
+    if sig["pressure_kPa"] >= 3.0 or sig.get("angle_deg", 0.0) >= 3.0:
+        return True
+    return name == "sensor_emi" and sig["spike_kPa"] >= 8.0
+
+
+def _plan_logs(rig: Rig, rng) -> list[tuple[str, str, float]]:
     n_fit = int(rng.choice([1, 2]))
     n_held = int(rng.choice([1, 2])) if n_fit == 2 else int(rng.choice([1, 1, 2]))
+    fit_kinds = [str(k) for k in rng.permutation(excitation.FIT_KINDS)]
+    plan = []
+    for j in range(n_fit):
+        plan.append(("fit", fit_kinds[j % len(fit_kinds)], float(rng.uniform(12.0, 30.0))))
+    for j in range(n_held):
+        used = {k for _, k, _ in plan}
+        choices = [k for k in excitation.HELD_KINDS if k not in used] or list(excitation.HELD_KINDS)
+        plan.append(("held", str(rng.choice(choices)), float(rng.uniform(6.0, 20.0))))
+    return plan
+
+
+def make_case(seed: int, idx: int, kind: str, folder: Path, names: list[str] | None = None, slot: int = 0) -> dict:
+    """Draws, simulates and writes one case; returns its answer dict (with "folder"). Each hidden effect is
+    redrawn (up to 3 times, then with a new rig) until it shows against the nominal twin in an open-loop probe
+    (the valve commands a replay would send): a careful engineer would see it."""
+    rng = np.random.default_rng([seed, idx, 0xCA5E])
+    names = _effects_for(kind, slot, seed, rng) if names is None else list(names)
+    for attempt in range(12):
+        if attempt % 3 == 0:
+            nominal = _rig_for(names, rng)
+            plan = _plan_logs(nominal, rng)
+            scheds = [excitation.build(nominal, k, d, PREROLL, rng) for _, k, d in plan]
+            noise_seeds = [int(rng.integers(1, 2 ** 62)) for _ in plan]
+            probe = excitation.build(nominal, "duty_steps", 10.0, PREROLL, rng)
+            base = simulate(nominal, probe, 1)[0] if names else None
+        rig = nominal.copy()
+        answers, ok = [], True
+        for name in names:
+            alone = nominal.copy()
+            state = rng.bit_generator.state
+            fx.apply(name, alone, rng)
+            rng.bit_generator.state = state
+            answers.append(fx.apply(name, rig, rng))
+            sig = visibility(base, simulate(alone, probe, 1)[0], nominal.angles)
+            answers[-1]["signal"] = sig
+            ok = ok and visible(sig, name)
+        if ok:
+            break
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "model.toml").write_text(model_toml(nominal.model))
     logs = []
     elapsed = 0.0
-    fit_kinds = list(rng.permutation(excitation.FIT_KINDS))
-    for role, n in (("fit", n_fit), ("held", n_held)):
-        for j in range(n):
-            if role == "fit":
-                ekind = str(fit_kinds[j % len(fit_kinds)])
-                duration = float(rng.uniform(12.0, 30.0))
-            else:
-                used = {lg["excitation"] for lg in logs}
-                choices = [k for k in excitation.HELD_KINDS if k not in used] or list(excitation.HELD_KINDS)
-                ekind = str(rng.choice(choices))
-                duration = float(rng.uniform(6.0, 20.0))
-            sched = excitation.build(rig, ekind, duration, PREROLL, rng)
-            battery = None
-            if rig.glob["batt_drain"] > 0:
-                battery = max(rig.glob["batt_min"], rig.glob["v_batt"] - rig.glob["batt_drain"] * elapsed)
-            out, gout = simulate(rig, sched, int(rng.integers(1, 2 ** 62)), battery)
-            logs.append(_write_log(folder / f"{role}_{j + 1}.csv", rig, out, gout, rng, ekind, duration))
-            elapsed += duration + PREROLL + float(rng.uniform(5, 30))
+    counts = {"fit": 0, "held": 0}
+    for (role, ekind, duration), sched, noise in zip(plan, scheds, noise_seeds):
+        counts[role] += 1
+        battery = None
+        if rig.glob["batt_drain"] > 0:
+            battery = max(rig.glob["batt_min"], rig.glob["v_batt"] - rig.glob["batt_drain"] * elapsed)
+        out, gout = simulate(rig, sched, noise, battery)
+        logs.append(_write_log(folder / f"{role}_{counts[role]}.csv", rig, out, gout, rng, ekind, duration))
+        elapsed += duration + PREROLL + float(rng.uniform(5, 30))
     answer = {"label": f"s{seed}-c{idx:02d}", "kind": kind, "effects": answers, "seed": seed, "case": idx,
               "rig": rig.text, "rig_kind": rig.kind, "logs": logs}
     (folder / "answer.json").write_text(json.dumps(answer, indent=1) + "\n")
@@ -220,4 +269,5 @@ def generate(seed: int, out_dir, n_cases: int | None = None) -> list[dict]:
         raise ValueError("n_cases must be at least 1")
     kinds = case_kinds(seed, n)
     width = max(2, int(math.log10(n)) + 1)
-    return [make_case(seed, i, k, out_dir / f"case_{i:0{width}d}") for i, k in enumerate(kinds)]
+    return [make_case(seed, i, k, out_dir / f"case_{i:0{width}d}", slot=kinds[:i].count(k))
+            for i, k in enumerate(kinds)]

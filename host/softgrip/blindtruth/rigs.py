@@ -77,7 +77,7 @@ def draw_rig(rng: np.random.Generator, kind: str, nch: int) -> Rig:
     p_atm = _u(rng, 99.0e3, 103.0e3)
     temp = _u(rng, 290.0, 297.0)
     pair22 = kind == "hold"
-    supply_kind = 1 if kind == "regulated" else (int(rng.random() < 0.4) if kind == "hold" else 0)
+    supply_kind = 1 if kind == "regulated" else (int(rng.random() < 0.3) if kind == "hold" else 0)
     area_sup = 0.904e-6 * _u(rng, 0.8, 1.2)
     area_exh = 0.904e-6 * _u(rng, 0.8, 1.2)
     on_dead, on_stroke = 2.6e-3 * _u(rng, 0.85, 1.15), 1.6e-3 * _u(rng, 0.8, 1.2)

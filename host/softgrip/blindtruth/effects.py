@@ -27,8 +27,8 @@ def applicable(name: str, rig: Rig) -> bool:
     pump_supply = rig.glob["supply_kind"] == 0
     if name in ("pump", "pump_brownout"):
         return pump_supply
-    if name == "supply_coupling":
-        return rig.nch >= 2
+    if name == "supply_coupling":     # needs a supply that sits high enough to drive large fill flows
+        return rig.nch >= 2 and (rig.glob["supply_kind"] == 1 or bool(rig.glob["exhaust_valves"]))
     if name == "polytropic":          # the chamber's heat exchange shows in fast fills and in holds
         return rig.glob["supply_kind"] == 1 and bool(rig.glob["exhaust_valves"])
     return True
@@ -266,8 +266,9 @@ def _sensor_warmup_drift(rig, rng):
 
 
 def _wall_bulge(rig, rng):
+    from .excitation import reachable_pressure
     c = _channel(rng, rig)
-    rig.chans[c]["bulge_p"] = _u(rng, 120e3, 200e3)
+    rig.chans[c]["bulge_p"] = _u(rng, 0.3, 0.6) * reachable_pressure(rig)
     rig.chans[c]["bulge_c"] = _u(rng, 0.8e-11, 1.5e-11)
     return {"name": "wall_bulge", "channel": c + 1,
             "params": {"onset_Pa": rig.chans[c]["bulge_p"], "extra_compliance_m3_per_Pa": rig.chans[c]["bulge_c"],

@@ -221,6 +221,7 @@ def make_case(seed: int, idx: int, kind: str, folder: Path, names: list[str] | N
     (the valve commands a replay would send): a careful engineer would see it."""
     rng = np.random.default_rng([seed, idx, 0xCA5E])
     names = _effects_for(kind, slot, seed, rng) if names is None else list(names)
+    best = None
     for attempt in range(12):
         if attempt % 3 == 0:
             nominal = _rig_for(names, rng)
@@ -230,7 +231,7 @@ def make_case(seed: int, idx: int, kind: str, folder: Path, names: list[str] | N
             probe = excitation.build(nominal, "duty_steps", 10.0, PREROLL, rng)
             base = simulate(nominal, probe, 1)[0] if names else None
         rig = nominal.copy()
-        answers, ok = [], True
+        answers, shown = [], 0
         for name in names:
             alone = nominal.copy()
             state = rng.bit_generator.state
@@ -238,10 +239,14 @@ def make_case(seed: int, idx: int, kind: str, folder: Path, names: list[str] | N
             rng.bit_generator.state = state
             answers.append(fx.apply(name, rig, rng))
             sig = visibility(base, simulate(alone, probe, 1)[0], nominal.angles)
+            sig["visible"] = visible(sig, name)
             answers[-1]["signal"] = sig
-            ok = ok and visible(sig, name)
-        if ok:
+            shown += sig["visible"]
+        if best is None or shown > best[0]:
+            best = (shown, nominal, rig, plan, scheds, noise_seeds, answers)
+        if shown == len(names):
             break
+    _, nominal, rig, plan, scheds, noise_seeds, answers = best
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "model.toml").write_text(model_toml(nominal.model))
     logs = []

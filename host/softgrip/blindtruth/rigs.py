@@ -158,7 +158,7 @@ def draw_rig(rng: np.random.Generator, kind: str, nch: int) -> Rig:
     supply_on, supply_off = 400e3, 550e3
     if supply_kind == 0:
         free_flow = _u(rng, 2.5, 4.0) * 1e-3 / 60.0
-        dead_head = _u(rng, 450e3, 650e3)
+        dead_head = _u(rng, 450e3, 600e3)          # below p_trip (620 kPa): a fill never trips the board
         spin = _u(rng, 0.02, 0.08)
         pump = design_pump(free_flow, dead_head, spin, p_atm, temp)
         glob.update(pump)

@@ -50,7 +50,9 @@ def test_cases_have_the_contract_files_and_answer_keys(cases):
         assert len(names) == want
         pool = fx.OUT_OF_LIBRARY if a["kind"] == "out" else fx.IN_LIBRARY
         assert all(n in pool for n in names)
-        nch = json.loads((folder / "fit_1.csv.json").read_text())["channels"]
+        sidecars = [json.loads(q.read_text()) for q in sorted(folder.glob("*.csv.json"))]
+        assert len({(m["format_version"], m.get("duty_logged")) for m in sidecars}) == 1   # one lab, one tool
+        nch = sidecars[0]["channels"]
         for e in a["effects"]:
             assert e["channel"] is None or 1 <= e["channel"] <= nch
             assert e["params"]

@@ -16,13 +16,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.cases is not None and args.cases < 1:
         ap.error("--cases must be at least 1")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     answers = generate(args.seed, args.out, args.cases)
     kinds = {}
     for a in answers:
         kinds[a["kind"]] = kinds.get(a["kind"], 0) + 1
     print(f"{len(answers)} cases in {args.out} ({', '.join(f'{k} {v}' for k, v in sorted(kinds.items()))}) "
-          f"in {time.perf_counter() - t0:.1f} s")
+          f"in {time.perf_counter() - t0:.1f} s ({time.process_time() - c0:.1f} s CPU)")
     return 0
 
 

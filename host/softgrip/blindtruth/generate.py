@@ -68,6 +68,9 @@ def _rig_for(names: list[str], rng) -> Rig:
             break
     if any(n in fx.FINGER_EFFECTS for n in names):
         rig.angles = True
+    # the lab's logging tool: one log format (and one duty convention) for all its logs
+    rig.notes["format_version"] = 2 if rig.glob["exhaust_valves"] or rng.random() < 0.7 else 1
+    rig.notes["latched"] = rig.notes["format_version"] >= 2 and rng.random() < 0.25
     _tune_gains(rig, rng)
     return rig
 
@@ -116,8 +119,7 @@ def _write_log(path: Path, rig: Rig, out, gout, rng, kind: str, duration: float)
     phase = int(rng.integers(0, TELEMETRY_DIV))
     ticks = np.arange(pre + phase, out.shape[0], TELEMETRY_DIV)
     hold = bool(rig.glob["exhaust_valves"])
-    version = 2 if hold or rng.random() < 0.7 else 1
-    latched = version >= 2 and rng.random() < 0.25
+    version, latched = rig.notes["format_version"], rig.notes["latched"]
     keep = np.ones(len(ticks), bool)
     if rng.random() < 0.2:
         for _ in range(int(rng.integers(1, 4))):
@@ -204,13 +206,15 @@ def visible(sig: dict, name: str) -> bool:
 def _plan_logs(rig: Rig, rng) -> list[tuple[str, str, float]]:
     n_fit = int(rng.choice([1, 2]))
     n_held = int(rng.choice([1, 2])) if n_fit == 2 else int(rng.choice([1, 1, 2]))
-    fit_kinds = [str(k) for k in rng.permutation(excitation.FIT_KINDS)]
+    fit_pool = [k for k in excitation.FIT_KINDS if rig.nch > 1 or k != "mixed_steps"]
+    held_pool = [k for k in excitation.HELD_KINDS if not rig.glob["exhaust_valves"] or k != "duty_ramp"]
+    fit_kinds = [str(k) for k in rng.permutation(fit_pool)]
     plan = []
     for j in range(n_fit):
         plan.append(("fit", fit_kinds[j % len(fit_kinds)], float(rng.uniform(12.0, 30.0))))
     for j in range(n_held):
         used = {k for _, k, _ in plan}
-        choices = [k for k in excitation.HELD_KINDS if k not in used] or list(excitation.HELD_KINDS)
+        choices = [k for k in held_pool if k not in used] or held_pool
         plan.append(("held", str(rng.choice(choices)), float(rng.uniform(6.0, 20.0))))
     return plan
 

@@ -71,12 +71,16 @@ def test_logs_read_back_and_are_sane(cases):
             assert len(log) == meta["rows"] and log.frames_lost == meta["gaps"]
             assert 5.0 <= log.time[-1] - log.time[0] <= 41.0
             assert np.all(np.diff(log.time) > 0)
-            assert np.all(np.isfinite(log.pressure)) and np.all(np.isfinite(log.duty))
+            assert np.all(np.isfinite(log.duty))
+            blank = ~np.isfinite(log.pressure)
+            if blank.any():                     # an intended blank: all channels, while every channel vents
+                assert np.all(blank.all(axis=1) == blank.any(axis=1))
+                assert np.all(log.mode[blank.any(axis=1)] == 0) and blank.any(axis=1).mean() < 0.1
             supply_max = toml["supply"].get("set_pressure", toml["pump"]["max_pressure"])
-            assert log.pressure.min() > -15e3
-            assert log.pressure.max() < supply_max + 30e3
+            assert np.nanmin(log.pressure) > -15e3
+            assert np.nanmax(log.pressure) < supply_max + 30e3
             assert np.all((log.duty >= 0) & (log.duty <= 1))
-            assert set(np.unique(log.mode)) <= {0.0, 1.0, 3.0}
+            assert set(np.unique(log.mode)) <= {0.0, 1.0, 3.0, 4.0}
             settings = meta["settings"]
             for name in ("sensor_zero", "sensor_slope", "kp", "ki"):
                 assert len(settings[name]) == log.channels

@@ -6,9 +6,9 @@ import numpy as np
 
 from .rigs import Rig
 
-VENT, DUTY, PID = 0, 1, 3
+VENT, DUTY, PID, TRAJECTORY = 0, 1, 3, 4
 FIT_KINDS = ("duty_steps", "pid_steps", "mixed_steps")
-HELD_KINDS = ("pid_ramp", "duty_ramp", "pid_steps", "duty_steps")
+HELD_KINDS = ("pid_ramp", "duty_ramp", "pid_steps", "duty_steps", "trajectory")
 
 
 def reachable_pressure(rig: Rig) -> float:
@@ -57,6 +57,8 @@ def build(rig: Rig, kind: str, duration: float, preroll: float, rng: np.random.G
             _duty_ramp(sched, c, t, end, rng)
         elif k == "pid_ramp":
             _pid_ramp(sched, c, t, end, top, rng)
+        elif k == "trajectory":
+            _trajectory(sched, c, t, end, top, rng)
         else:
             raise ValueError(f"unknown excitation {kind!r}")
     return sched
@@ -118,4 +120,20 @@ def _pid_ramp(s: Schedule, c: int, t: float, end: float, top: float, rng):
         x = 0.5 - 0.5 * np.cos(2 * np.pi * ph) if shape == "sine" else (2 * ph if ph < 0.5 else 2 * (1 - ph))
         s.send(t, c, PID, lo + (hi - lo) * float(x))
         t += 0.02
+    s.send(end - 0.3, c, VENT)
+
+
+def _trajectory(s: Schedule, c: int, t: float, end: float, top: float, rng):
+    """An on-board profile (TRAJECTORY mode): points in ms and 32 Pa steps, evaluated by the board every tick,
+    repeated until the log ends, then VENT."""
+    n = int(rng.integers(4, 10))
+    times = np.cumsum(rng.uniform(0.3, 2.0, n))
+    times = np.round(np.concatenate([[0.0], times]) * 1000.0) / 1000.0
+    press = np.round(np.concatenate([[0.0], rng.uniform(20e3, top, n)]) / 32.0) * 32.0
+    loop = times[-1]
+    k0, k1 = int(round(t * 1000)), int(round((end - 0.3) * 1000))
+    for k in range(k0, min(k1, s.n)):
+        tau = ((k - k0) / 1000.0) % loop
+        s.mode[k, c] = TRAJECTORY
+        s.val[k, c] = float(np.interp(tau, times, press))
     s.send(end - 0.3, c, VENT)

@@ -159,9 +159,14 @@ def _write_log(path: Path, rig: Rig, out, gout, rng, kind: str, duration: float)
                     ang[a:a + int(rng.integers(20, 100))] = np.nan
             cols.append(f"ch{c + 1}_angle_deg")
             data.append(ang)
+    if rng.random() < 0.1:          # a lab's logger adds its own receive time (a column the format does not name)
+        cols.append("host_time_s")
+        data.append(np.round(time_s + 0.004 + rng.exponential(0.002, len(ticks)), 6))
     cols.append("gap")
     data.append(gap)
     table = np.column_stack(data)[keep]
+    if rng.random() < 0.05:         # the logger lost the pressure for a while, with every valve venting
+        _blank_pressure(table, cols, o[keep][:, :, 6], rng)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as f:
         f.write(",".join(cols) + "\n")
@@ -171,6 +176,24 @@ def _write_log(path: Path, rig: Rig, out, gout, rng, kind: str, duration: float)
     Path(str(path) + ".json").write_text(json.dumps(meta, indent=1) + "\n")
     return {"file": path.name, "excitation": kind, "duration_s": round(duration, 3), "format_version": version,
             "duty_logged": meta.get("duty_logged", "commanded"), "rows": int(keep.sum())}
+
+
+def _blank_pressure(table, cols, modes, rng) -> None:
+    vent = np.all(modes == 0, axis=1)
+    runs, start = [], None
+    for i, v in enumerate(np.append(vent, False)):
+        if v and start is None:
+            start = i
+        elif not v and start is not None:
+            if i - start >= 150:
+                runs.append((start, i))
+            start = None
+    if not runs:
+        return
+    a, b = runs[int(rng.integers(0, len(runs)))]
+    n = min(b - a - 20, int(rng.integers(100, 200)))
+    idx = [j for j, c in enumerate(cols) if c.endswith("_pressure_Pa")]
+    table[a + 10:a + 10 + n, idx] = np.nan
 
 
 def simulate(rig: Rig, sched: excitation.Schedule, seed: int, battery_v: float | None = None):

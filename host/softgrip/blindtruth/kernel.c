@@ -239,10 +239,10 @@ int bt_run(const BtRig *rig, const int32_t *cmd_mode, const double *cmd_val, dou
             meas = (((double)(x->filt >> 8) / 65536.0 - ch->set_zero) / ch->set_slope) * ch->cal_gain + ch->cal_offset;
             if (m >= 0) {
                 double v = cmd_val[k * nch + c];
-                if (m == 3) {
-                    if (x->mode != 3) { x->integ = 0.0; x->prev_meas = meas; }
+                if (m == 3 || m == 4) {
+                    if (x->mode != 3 && x->mode != 4) { x->integ = 0.0; x->prev_meas = meas; }
                     v = v < 0 ? 0 : (v > ch->p_max ? ch->p_max : v);
-                    x->sp = ch->rate_limit > 0.0 ? meas : v;
+                    x->sp = (m == 3 && ch->rate_limit > 0.0) ? meas : v;
                 } else if (m == 1) {
                     v = floor(v * 1e4 + 0.5) * 1e-4;
                     v = v < 0 ? 0 : (v > 1 ? 1 : v);
@@ -251,9 +251,9 @@ int bt_run(const BtRig *rig, const int32_t *cmd_mode, const double *cmd_val, dou
                 x->cmd = v;
             }
             umin = rig->exhaust_valves ? -1.0 : 0.0;
-            if (x->mode == 3) {
+            if (x->mode == 3 || x->mode == 4) {
                 double e, pterm, dterm, ff, uu;
-                if (ch->rate_limit > 0.0) {
+                if (x->mode == 3 && ch->rate_limit > 0.0) {
                     double step = ch->rate_limit * dt_tick;
                     if (x->sp < x->cmd - step) x->sp += step;
                     else if (x->sp > x->cmd + step) x->sp -= step;
@@ -305,7 +305,7 @@ int bt_run(const BtRig *rig, const int32_t *cmd_mode, const double *cmd_val, dou
                 if (pt > 32767 * 32.0) pt = 32767 * 32.0;
                 if (pt < -32768 * 32.0) pt = -32768 * 32.0;
                 o[0] = pt;
-                o[1] = x->mode == 3 ? floor(x->sp / 32.0 + 0.5) * 32.0 : 0.0;
+                o[1] = (x->mode == 3 || x->mode == 4) ? floor(x->sp / 32.0 + 0.5) * 32.0 : 0.0;
                 o[2] = floor(ds * 1e4 + 0.5) * 1e-4;
                 o[3] = ds <= 0 ? 0.0 : (ds >= 1 ? 1.0 : (double)x->on_s / period);
                 o[4] = rig->exhaust_valves ? floor(de * 1e4 + 0.5) * 1e-4 : 0.0;

@@ -131,7 +131,13 @@ def _tube(rig, rng):
 def _leak(rig, rng):
     c = _channel(rng, rig)
     ch = rig.chans[c]
-    q0 = _u(rng, 0.3, 1.0) * 1e-3 / 60.0       # m^3/s ANR at 200 kPa
+    # m^3/s ANR at 200 kPa: a rig that holds shows a small leak; a PWM-vented 3/2 rig only a larger one
+    if rig.glob["exhaust_valves"]:
+        q0 = _u(rng, 0.3, 1.0) * 1e-3 / 60.0
+    elif rig.glob["supply_kind"] == 0:
+        q0 = _u(rng, 1.0, 2.5) * 1e-3 / 60.0
+    else:
+        q0 = _u(rng, 2.0, 5.0) * 1e-3 / 60.0
     phi = _u(rng, 0.2, 0.8)                     # laminar share of the pressure drop at 200 kPa
     dp0 = 200e3
     ch["leak_a"] = phi * dp0 / q0

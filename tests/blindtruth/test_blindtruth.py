@@ -211,3 +211,6 @@ def test_cli_writes_cases(tmp_path, capsys):
     assert (tmp_path / "case_00" / "answer.json").exists()
     with pytest.raises(SystemExit):
         main(["--seed", "5", "--out", str(tmp_path), "--cases", "0"])
+    (tmp_path / "file").write_text("")
+    assert main(["--seed", "5", "--out", str(tmp_path / "file"), "--cases", "1"]) == 2
+    assert "cannot write cases" in capsys.readouterr().err

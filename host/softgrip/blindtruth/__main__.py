@@ -17,7 +17,11 @@ def main(argv=None) -> int:
     if args.cases is not None and args.cases < 1:
         ap.error("--cases must be at least 1")
     t0, c0 = time.perf_counter(), time.process_time()
-    answers = generate(args.seed, args.out, args.cases)
+    try:
+        answers = generate(args.seed, args.out, args.cases)
+    except OSError as exc:
+        print(f"error: cannot write cases to {args.out}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     kinds = {}
     for a in answers:
         kinds[a["kind"]] = kinds.get(a["kind"], 0) + 1

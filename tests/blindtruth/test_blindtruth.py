@@ -111,6 +111,12 @@ def test_model_toml_names_only_plantconfig_keys(cases):
                 names = {f.name for f in fields(sub)}
                 for k in value:
                     assert k in names or (key, k) in CONTRACT_ADDITIONS, f"{key}.{k}"
+        # what this PlantConfig knows of it loads and validates
+        known_part = {k: ({kk: vv for kk, vv in v.items() if (k, kk) not in CONTRACT_ADDITIONS}
+                          if isinstance(v, dict) else v)
+                      for k, v in toml.items() if (k,) not in CONTRACT_ADDITIONS}
+        cfg = PlantConfig.from_dict(known_part)
+        assert cfg.channels == toml["channels"] and cfg.valve.kind == toml["valve"]["kind"]
 
 
 def test_same_seed_same_bytes_other_seed_differs(tmp_path):

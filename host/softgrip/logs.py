@@ -17,18 +17,23 @@ import numpy as np
 from .errors import SoftgripError
 
 FORMAT = "softgrip-log"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READ_VERSIONS = (1, 2)            # versions read_log understands (version 1 has no exhaust column nor duty_logged)
+DUTY_LOGGED = ("commanded", "latched")
 CLOCK_WRAP_S = 2 ** 32 * 1e-6     # the firmware's u32 microsecond clock wraps after 71.6 min
 PER_CHANNEL = ("pressure_Pa", "setpoint_Pa", "duty", "mode", "faults")
 GLOBAL_TAIL = ("faults", "flags", "pump", "supply_Pa")
 
 
-# Column names of a log with n channels (angle columns when bending angles are recorded).
-def columns(channels: int, angles: bool = False) -> list[str]:
+# Column names of a log with n channels (exhaust-duty columns on rigs with 2/2 exhaust valves, angle columns
+# when bending angles are recorded).
+def columns(channels: int, angles: bool = False, exhaust: bool = False) -> list[str]:
     cols = ["time_s", "counter"]
     for i in range(1, channels + 1):
         cols += [f"ch{i}_{c}" for c in PER_CHANNEL]
     cols += list(GLOBAL_TAIL)
+    if exhaust:
+        cols += [f"ch{i}_exhaust_duty" for i in range(1, channels + 1)]
     if angles:
         cols += [f"ch{i}_angle_deg" for i in range(1, channels + 1)]
     cols.append("gap")
@@ -47,14 +52,21 @@ def _fmt(v) -> str:
 
 
 class LogWriter:
-    """Writes telemetry rows as they arrive; every write is flushed so a crash or Ctrl-C keeps all rows."""
+    """Writes telemetry rows as they arrive; every write is flushed so a crash or Ctrl-C keeps all rows.
 
-    def __init__(self, path: str | os.PathLike, channels: int, meta: dict | None = None, angles: bool = False):
+    exhaust=True writes the ch{i}_exhaust_duty columns (a rig with 2/2 exhaust valves) from each frame's
+    `exhaust_duty`; duty_logged says what the duty columns hold ("commanded" or "latched")."""
+
+    def __init__(self, path: str | os.PathLike, channels: int, meta: dict | None = None, angles: bool = False,
+                 exhaust: bool = False, duty_logged: str = "commanded"):
+        if duty_logged not in DUTY_LOGGED:
+            raise SoftgripError(f"duty_logged must be one of {', '.join(DUTY_LOGGED)}, got {duty_logged!r}")
         self.path = Path(path)
         self.channels = channels
         self.angles = angles
+        self.exhaust = exhaust
         self.meta = {"format": FORMAT, "format_version": FORMAT_VERSION, "channels": channels,
-                     "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **(meta or {})}
+                     "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "duty_logged": duty_logged, **(meta or {})}
         self.rows = 0
         self.gaps = 0
         self._last_counter: int | None = None
@@ -65,7 +77,7 @@ class LogWriter:
             self._f = open(self.path, "w", newline="", buffering=1 << 16)
         except OSError as exc:
             raise SoftgripError(f"cannot write {self.path}: {exc.strerror}") from None
-        self._f.write(",".join(columns(channels, angles)) + "\n")
+        self._f.write(",".join(columns(channels, angles, exhaust)) + "\n")
         self._f.flush()
         self.write_sidecar()
 
@@ -83,6 +95,8 @@ class LogWriter:
                 self._time_offset += CLOCK_WRAP_S         # unwrap: time_s keeps increasing in long logs
             self._last_time = row[0]
             row[0] += self._time_offset
+            if self.exhaust:
+                row += [float(x) for x in t.exhaust_duty]
             if self.angles:
                 row += list(angles_deg[k]) if angles_deg is not None else [float("nan")] * self.channels
             row.append(gap)
@@ -140,10 +154,26 @@ class Log:
     angle: np.ndarray | None
     gap: np.ndarray
     meta: dict = field(default_factory=dict)
+    exhaust_duty: np.ndarray | None = None   # (N, channels) 0..1, the 2/2 exhaust valves' duty; None on 3/2 rigs
 
     @property
     def channels(self) -> int:
         return self.pressure.shape[1]
+
+    @property
+    def format_version(self) -> int:
+        return int(self.meta.get("format_version", 1))
+
+    # What the duty columns hold: "commanded" (the controller's duty at the row) or "latched" (the on-time
+    # fraction latched at the last PWM period start).
+    @property
+    def duty_logged(self) -> str:
+        return self.meta.get("duty_logged", "commanded")
+
+    # Value of setting `name` for 1-based channel `channel` from the sidecar's settings (a list is per channel,
+    # channel 1 first; a scalar holds for every channel); `default` when the sidecar does not have it.
+    def setting(self, name: str, channel: int = 1, default=None):
+        return channel_setting(self.meta.get("settings") or {}, name, channel, default)
 
     @property
     def frames_lost(self) -> int:
@@ -151,6 +181,29 @@ class Log:
 
     def __len__(self) -> int:
         return len(self.time)
+
+
+# Value of setting `name` for 1-based `channel` in a settings dict (list: per channel; scalar: all channels).
+def channel_setting(settings: dict, name: str, channel: int = 1, default=None):
+    v = settings.get(name, default)
+    if isinstance(v, (list, tuple)):
+        if not 1 <= channel <= len(v):
+            raise SoftgripError(f"setting {name} has {len(v)} values; no value for channel {channel}")
+        return v[channel - 1]
+    return v
+
+
+# Checks a sidecar's format version and duty_logged; raises SoftgripError with one line.
+def _check_meta(side: Path, meta: dict) -> None:
+    if meta.get("format", FORMAT) != FORMAT:
+        return                                    # a user's own sidecar: kept, not checked
+    version = meta.get("format_version", 1)
+    if version not in READ_VERSIONS:
+        raise SoftgripError(f"{side}: format_version {version!r} is not one this softgrip reads "
+                            f"({', '.join(map(str, READ_VERSIONS))})")
+    if meta.get("duty_logged", "commanded") not in DUTY_LOGGED:
+        raise SoftgripError(f"{side}: duty_logged must be one of {', '.join(DUTY_LOGGED)}, "
+                            f"got {meta['duty_logged']!r}")
 
 
 # Reads a softgrip log (or a user's CSV with at least time_s and ch1_pressure_Pa) into numpy arrays.
@@ -188,6 +241,7 @@ def read_log(path: str | os.PathLike) -> Log:
         return np.stack([col(f"ch{i}_{suffix}", np.full(len(data), default)) for i in range(1, n + 1)], axis=1)
 
     angle = per("angle_deg") if "ch1_angle_deg" in idx else None
+    exhaust = per("exhaust_duty") if any(f"ch{i}_exhaust_duty" in idx for i in range(1, n + 1)) else None
     meta = {}
     side = sidecar_path(path)
     if side.exists():
@@ -195,9 +249,12 @@ def read_log(path: str | os.PathLike) -> Log:
             meta = json.loads(side.read_text())
         except json.JSONDecodeError as exc:
             raise SoftgripError(f"{side}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        if not isinstance(meta, dict):
+            raise SoftgripError(f"{side}: the sidecar must be a JSON object")
+        _check_meta(side, meta)
     return Log(path=path, time=col("time_s"), counter=col("counter"), pressure=per("pressure_Pa"),
                setpoint=per("setpoint_Pa"), duty=per("duty"), mode=per("mode", 0), channel_faults=per("faults", 0),
                faults=col("faults", np.zeros(len(data))), flags=col("flags", np.zeros(len(data))),
                pump=col("pump"), supply=col("supply_Pa"),
                angle=np.deg2rad(angle) if angle is not None else None, gap=col("gap", np.zeros(len(data))),
-               meta=meta)
+               meta=meta, exhaust_duty=exhaust)

@@ -41,7 +41,10 @@ class Recorder:
         info = {"firmware": asdict(dev.identity) if dev.identity else None, "telemetry_rate_Hz": rate_hz,
                 "port": dev.port, "settings": dev.settings()}
         info.update(meta or {})
-        self.writer = LogWriter(path, dev.channels, info, angles=angle_source is not None)
+        # the firmware's telemetry duty is the one its controller computed; with 2/2 pairs it logs the exhaust's
+        self.writer = LogWriter(path, dev.channels, info, angles=angle_source is not None,
+                                exhaust=float((info["settings"] or {}).get("exhaust_valve", 0.0)) >= 0.5,
+                                duty_logged="commanded")
         self.frames = 0
         self.dev.drain_telemetry()
         self.dev.set_telemetry_rate(rate_hz)

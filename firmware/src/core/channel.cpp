@@ -306,6 +306,16 @@ int32_t setpoint_q8(uint8_t ch) {
 // Supply-valve duty demanded.
 uint16_t duty(uint8_t ch) { return st[ch].mode == Mode::VENT || st[ch].pid.out <= 0 ? 0 : (uint16_t)st[ch].pid.out; }
 
+// Exhaust-valve duty demanded, 0..10000: the fraction of the period the 2/2 exhaust valve is open (its coil
+// released), the complement of the energised fraction drive_c gives the coil; 0 without exhaust valves.
+uint16_t exhaust_duty(uint8_t ch) {
+  const State& s = st[ch];
+  if (!exhaust_fitted) return 0;
+  if (s.mode == Mode::VENT) return valve::DUTY_FULL;
+  if (s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) return (uint16_t)(valve::DUTY_FULL - duty(ch));
+  return s.pid.out < 0 ? (uint16_t)(-s.pid.out) : 0;
+}
+
 // True when the last setpoint was clipped.
 bool clipped(uint8_t ch) { return st[ch].flags & CLIPPED; }
 

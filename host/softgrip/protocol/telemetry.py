@@ -18,7 +18,8 @@ _S = _SCALE["supply"]
 _NFIX = len(SPEC.fields)
 _NCH = len(SPEC.channel_fields)
 assert [f.name for f in SPEC.fields] == ["counter", "time", "flags", "faults", "supply", "rx_errors"]
-assert [f.name for f in SPEC.channel_fields] == ["pressure", "setpoint", "duty", "mode_fault"]
+assert [f.name for f in SPEC.channel_fields] == ["pressure", "setpoint", "duty", "mode_fault", "exhaust_duty"]
+_E = _SCALE["exhaust_duty"]
 
 
 class Telemetry:
@@ -48,6 +49,11 @@ class Telemetry:
     @property
     def duty(self) -> np.ndarray:
         return np.array(self.raw[2::_NCH], dtype=float) * _D
+
+    # Fraction of the PWM period each channel's 2/2 exhaust valve is commanded open (0 without exhaust valves).
+    @property
+    def exhaust_duty(self) -> np.ndarray:
+        return np.array(self.raw[4::_NCH], dtype=float) * _E
 
     @property
     def mode(self) -> np.ndarray:

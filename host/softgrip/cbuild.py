@@ -14,14 +14,15 @@ def cache_dir() -> Path:
     return Path(os.environ.get("SOFTGRIP_CACHE") or Path.home() / ".cache" / "softgrip")
 
 
-# Builds `source` (plus the headers it includes from include_dirs) into a shared library named after `name`
+# Builds `source` (plus the headers it includes from include_dirs; every .h there is part of the cache key) into a shared library named after `name`
 # and the content of every file; returns its path, or None when there is no C compiler.
 def build_shared(name: str, source: Path, headers: tuple[Path, ...] = (), include_dirs: tuple[Path, ...] = ()):
     cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         return None
     digest = hashlib.sha256()
-    for path in (source, *headers):
+    every_header = sorted({*headers, *(h for d in include_dirs for h in Path(d).glob("*.h"))})
+    for path in (source, *every_header):
         digest.update(path.read_bytes())
     out = cache_dir() / f"{name}_{digest.hexdigest()[:16]}.so"
     if out.exists():

@@ -5,6 +5,7 @@ Source of each default: [paper] the seed paper, [datasheet] the named part's dat
 """
 from __future__ import annotations
 
+import copy
 import math
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
@@ -17,6 +18,12 @@ from .mechanics import Calibration
 P_ATM = 101325.0        # Pa, standard atmosphere
 RHO_ANR = 1.185         # kg/m^3, ISO 8778 standard reference atmosphere (20 C, 100 kPa, 65 % RH)
 R_AIR = 287.05          # J/(kg K)
+GAMMA_AIR = 1.4         # ratio of specific heats of dry air
+SUPPLY_KINDS = ("pump", "regulated")
+CHAMBER_LAWS = ("barotropic", "energy")
+# Sections whose numeric fields may be a list, one value per channel (channel 1 first), as a lab has them.
+PER_CHANNEL_SECTIONS = ("valve", "exhaust_valve", "tube", "chamber", "sensor")
+PER_CHANNEL_GLOBAL = {"sensor": ("vcc", "v_min", "v_max_margin", "supply_sensor", "time_constant")}
 
 
 @dataclass
@@ -25,6 +32,20 @@ class PumpConfig:
     max_pressure: float = 600e3        # Pa gauge, dead-head pressure [estimate; the firmware's supply_off is 550 kPa]
     supply_volume: float = 20e-6       # m^3, pump head + manifold + tubing to the valves [estimate]
     nominal_voltage: float = 12.0      # V, pump supply [estimate]
+    spinup_time: float = 0.0           # s, first-order lag of the pump's flow after a change of duty (0 = instant;
+                                       # tens of ms for a DC mini diaphragm pump [estimate])
+
+
+@dataclass
+class SupplyConfig:
+    # "pump": the DC pump of [pump] feeds the supply node; "regulated": a pressure regulator on a shop line or
+    # a compressor (an SMC ITV-type electro-pneumatic regulator or a manual one) holds it, the pump command unused.
+    kind: str = "pump"
+    set_pressure: float = 600e3        # Pa gauge, the regulator's set pressure [estimate: 0.6 MPa shop line]
+    flow_limit: float = 0.0            # m^3/s (ANR), most flow the regulator delivers or relieves (0 = unlimited)
+    droop: float = 0.0                 # Pa per m^3/s (ANR): output pressure falls by droop x flow drawn
+    response_time: float = 0.0         # s, first-order lag of the supply pressure toward set - droop x flow (0 = instant;
+                                       # the droop adds droop x the supply node's capacitance to it)
 
 
 @dataclass
@@ -66,6 +87,12 @@ class TubeConfig:
 
 @dataclass
 class ChamberConfig:
+    # "barotropic": p = p_atm (rho/rho_atm)^k; "energy": the chamber gas's energy equation (inflow enthalpy at
+    # the wall temperature, outflow at the gas's, p dV work, heat transfer to the walls); it tends to the
+    # barotropic law with k = 1 as wall_heat_transfer grows and to adiabatic (k = 1.4) for a closed chamber at 0.
+    law: str = "barotropic"
+    wall_heat_transfer: float = 0.15   # W/K, energy law: h A of the airbags and tube [estimate: h ~ 20 W/(m^2 K)
+                                       # over ~7e-3 m^2 -> thermal time constant ~40 ms at rest]
     polytropic_index: float = 1.2      # p ~ rho^k during filling/venting [estimate, between isothermal 1 and adiabatic 1.4]
     # Thermal relaxation (neutral by default): a quick change of the air's density moves the pressure along
     # fast_index (the air heats or cools, ~1.4 adiabatic); the difference relaxes to the law above at
@@ -117,6 +144,7 @@ class PlantConfig:
     material: dict = field(default_factory=lambda: law_to_dict(paper_silicone()))  # [paper: Neo-Hookean C10]
     mechanics: MechanicsConfig = field(default_factory=MechanicsConfig)
     pump: PumpConfig = field(default_factory=PumpConfig)
+    supply: SupplyConfig = field(default_factory=SupplyConfig)
     valve: ValveConfig = field(default_factory=ValveConfig)
     exhaust_valve: ExhaustValveConfig = field(default_factory=ExhaustValveConfig)
     tube: TubeConfig = field(default_factory=TubeConfig)
@@ -132,11 +160,55 @@ class PlantConfig:
             raise ValueError(f"channels must be 1..8, got {self.channels}")
         if self.valve.kind not in ("3/2", "2/2"):
             raise ValueError(f"valve.kind must be '3/2' or '2/2', got {self.valve.kind!r}")
+        if self.supply.kind not in SUPPLY_KINDS:
+            raise ValueError(f"supply.kind must be 'pump' or 'regulated', got {self.supply.kind!r}")
         if self.max_substep <= 0:
             raise ValueError("max_substep must be positive")
+        for section, name in (("supply", "flow_limit"), ("supply", "droop"), ("supply", "response_time"),
+                              ("pump", "spinup_time")):
+            if getattr(getattr(self, section), name) < 0:
+                raise ValueError(f"{section}.{name} must not be negative")
+        if self.supply.kind == "regulated" and not 0 < self.supply.set_pressure < 2e6:
+            raise ValueError(f"supply.set_pressure must be within 0..2 MPa gauge, got {self.supply.set_pressure:g} Pa")
+        self._check_per_channel()
+        for c in range(int(self.channels)):
+            ch = self.for_channel(c).chamber
+            if ch.law not in CHAMBER_LAWS:
+                raise ValueError(f"chamber.law must be 'barotropic' or 'energy', got {ch.law!r}")
+            if ch.wall_heat_transfer < 0:
+                raise ValueError("chamber.wall_heat_transfer must not be negative")
+            if ch.law == "energy" and (ch.fast_index or ch.thermal_rate):
+                raise ValueError("chamber.fast_index and thermal_rate belong to law = 'barotropic'; the energy "
+                                 "law has its own heat transfer (wall_heat_transfer)")
         self.law()
         self.finger.check()
         return self
+
+    # Lists (one value per channel) only where PER_CHANNEL_SECTIONS allows them, each as long as `channels`.
+    def _check_per_channel(self) -> None:
+        for sec in fields(self):
+            value = getattr(self, sec.name)
+            if not is_dataclass(value):
+                continue
+            for f in fields(value):
+                v = getattr(value, f.name)
+                if not isinstance(v, list):
+                    continue
+                if sec.name not in PER_CHANNEL_SECTIONS or f.name in PER_CHANNEL_GLOBAL.get(sec.name, ()):
+                    raise ValueError(f"{sec.name}.{f.name} is one value for the rig, not a list per channel")
+                if len(v) != int(self.channels):
+                    raise ValueError(f"{sec.name}.{f.name} has {len(v)} values for {self.channels} channels")
+
+    # The config as channel c (0-based) sees it: every per-channel list replaced by its c-th value.
+    def for_channel(self, c: int) -> "PlantConfig":
+        out = copy.deepcopy(self)
+        for name in PER_CHANNEL_SECTIONS:
+            sec = getattr(out, name)
+            for f in fields(sec):
+                v = getattr(sec, f.name)
+                if isinstance(v, list):
+                    setattr(sec, f.name, v[c])
+        return out
 
     def to_dict(self) -> dict:
         return _to_plain(self)
@@ -177,15 +249,35 @@ def _from_plain(cls, d):
         current = getattr(defaults, name)
         if is_dataclass(current):
             kwargs[name] = _from_plain(type(current), value)
-        elif isinstance(current, bool):
-            kwargs[name] = bool(value)
-        elif isinstance(current, int) and not isinstance(current, bool):
-            kwargs[name] = int(value)
-        elif isinstance(current, float):
-            kwargs[name] = float(value)
+        elif isinstance(value, list) and isinstance(current, (int, float, str)) and not isinstance(current, bool):
+            kwargs[name] = [_plain_value(cls, name, current, v) for v in value]   # one per channel
         else:
-            kwargs[name] = value
+            kwargs[name] = _plain_value(cls, name, current, value)
     return cls(**kwargs)
+
+
+# One value converted to the type of the field's default; ValueError naming the field otherwise.
+def _plain_value(cls, name, current, value):
+    try:
+        if isinstance(current, bool):
+            if not isinstance(value, bool):
+                raise TypeError
+            return value
+        if isinstance(current, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise TypeError
+            return value
+        if isinstance(current, float):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError
+            return float(value)
+        if isinstance(current, str) and not isinstance(value, str):
+            raise TypeError
+    except TypeError:
+        raise ValueError(f"{cls.__name__}.{name} must be {type(current).__name__}, got {value!r}") from None
+    return value
 
 
 # Minimal TOML writer for nested dicts of numbers, strings, bools and lists.

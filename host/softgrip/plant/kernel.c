@@ -1,25 +1,23 @@
 /* softgrip plant time-stepping kernel: pneumatics + finger dynamics per channel, explicit sub-steps.
  * Mirror of host/softgrip/plant/reference.py (the reference implementation a test compares against);
- * array layout in host/softgrip/plant/layout.py. Compiled on first use, loaded with ctypes. */
+ * array layout: plant_layout.h, generated from host/softgrip/plant/layout.py. Compiled on first use, loaded with
+ * ctypes. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
 
 #include "pneumatics.h"
 
-enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
-       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, K_CH, K_FAST, HEAT, LAM_LEAK, NP };
-enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
-enum { S_M, S_TH, S_OM, S_VS_ACT, S_VS_CMD, S_VS_T, S_VE_ACT, S_VE_CMD, S_VE_T, S_PLAG, S_P, S_DP, NS };
-enum { GS_MS, GS_IN, GS_OUT, GS_T, NGS };
 #define MAX_CH 8
 
 static double pressure_abs(double m, double v, const double *gp) {
     return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), gp[G_K]);
 }
 
-/* Chamber absolute pressure: the static polytropic law p ~ rho^k plus the thermal deviation S_DP. */
+/* Chamber absolute pressure: the static polytropic law p ~ rho^k plus the thermal deviation S_DP, or with the
+ * energy law the ideal gas p = rho R T (S_TR = T / T_wall). */
 static double chamber_p(double m, double v, const double *p, const double *s, const double *gp) {
+    if (p[LAW] > 0.5) return gp[G_PATM] * m / (v * gp[G_RHO_A]) * s[S_TR];
     return gp[G_PATM] * pow(m / (v * gp[G_RHO_A]), p[K_CH]) + s[S_DP];
 }
 
@@ -35,30 +33,64 @@ static int is_open(const double *s, const double *p, int supply) {
     return (supply ? s[S_VS_ACT] : s[S_VE_ACT]) > 0.5;
 }
 
+/* Energy law over one sub-step: the gas temperature from the energy balance (inflow enthalpy at the wall
+ * temperature, outflow at the gas's, p dV work), then its exact relaxation to the walls through HA. */
+static void energy_update(const double *p, double *s, const double *gp, double m0, double v0, double v1,
+                          double pc, double h, double fin, double fout) {
+    double cv = gp[G_CV], cp = cv * gp[G_GAMMA], tw = gp[G_PATM] / (gp[G_RHO_A] * (cp - cv)), tr = s[S_TR];
+    double h_in = fin > 0.0 ? fin : fin * tr, u;
+    u = m0 * cv * tr * tw + h * cp * tw * (h_in - fout * tr) - pc * (v1 - v0);
+    tr = u / (s[S_M] * cv * tw);
+    if (tr < 0.05) tr = 0.05;
+    s[S_TR] = 1.0 + (tr - 1.0) * exp(-h * p[HA] / (s[S_M] * cv));
+}
+
+/* Regulated supply over one sub-step: the flow (kg/s, within the flow limit) that moves the supply node toward
+ * the regulator's static characteristic, set pressure - droop x the flow the valves draw (to_valves), with the
+ * time constant response_time + droop x the node's capacitance (with no response time: a source behind the droop
+ * resistance; with neither: the node held at the set pressure). */
+static double regulator_flow(double h, double to_valves, const double *gp, double *GS) {
+    double ps = pressure_abs(GS[GS_MS], gp[G_VS], gp), cap = GS[GS_MS] / (gp[G_K] * ps), tc, target, m_new, q;
+    target = gp[G_SET] - gp[G_DROOP] * (to_valves > 0.0 ? to_valves : 0.0);
+    if (target < 0.0) target = 0.0;   /* a regulator does not pull a vacuum */
+    tc = gp[G_REG_TAU] + gp[G_DROOP] * cap;
+    if (tc > 0.0) target += (ps - gp[G_PATM] - target) * exp(-h / tc);
+    m_new = gp[G_RHO_A] * gp[G_VS] * pow((target + gp[G_PATM]) / gp[G_PATM], 1.0 / gp[G_K]);
+    q = (m_new - GS[GS_MS]) / h + to_valves;
+    if (gp[G_FLOW_LIM] > 0.0) {
+        if (q > gp[G_FLOW_LIM]) q = gp[G_FLOW_LIM];
+        if (q < -gp[G_FLOW_LIM]) q = -gp[G_FLOW_LIM];
+    }
+    GS[GS_PREG] = target;
+    GS[GS_QREG] = q;
+    return q;
+}
+
 /* Integrates all channels over a segment of length t with constant valve positions. */
 static void integrate(int n, double t, double pump, const double *gp, const double *P, const double *T,
                       double *S, double *GS) {
     int steps = (int)ceil(t / gp[G_HMAX] - 1e-9), k, c;
-    double h, alpha;
+    double h, alpha, spin_a;
     if (steps < 1) steps = 1;
     h = t / steps;
     alpha = 1.0 - exp(-h / gp[G_TAU]);
+    spin_a = gp[G_SPIN_TAU] > 0.0 ? 1.0 - exp(-h / gp[G_SPIN_TAU]) : 1.0;
     for (k = 0; k < steps; k++) {
-        double ps = pressure_abs(GS[GS_MS], gp[G_VS], gp), to_valves = 0.0, vented = 0.0, q, back;
-        back = (ps - gp[G_PATM]) / gp[G_PMAX];
-        if (back > 1.0) back = 1.0;
-        q = gp[G_RHO_ANR] * gp[G_QFREE] * gp[G_PUMP_SCALE] * pump * (1.0 - back);
-        if (q < 0.0) q = 0.0;
+        double ps = pressure_abs(GS[GS_MS], gp[G_VS], gp), to_valves = 0.0, vented = 0.0, q = 0.0, back;
         for (c = 0; c < n; c++) {
             const double *p = P + c * NP;
             double *s = S + c * NS;
-            double v = chamber_v(p, s, s[S_P]), pc, pg, fin = 0.0, fout = 0.0, thq, m0 = s[S_M];
+            double v = chamber_v(p, s, s[S_P]), pc, pg, fin = 0.0, fout = 0.0, thq, m0 = s[S_M], out_t = 1.0;
             pc = chamber_p(s[S_M], v, p, s, gp);
             pg = pc - gp[G_PATM];
-            if (is_open(s, p, 1)) fin = iso_flow(p[C_SUP], p[B_SUP], ps, pc, gp[G_RHO_ANR], gp[G_RLAM]);
-            else fout += iso_flow(p[C_VENT], p[B_VENT], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
-            if (is_open(s, p, 0)) fout += iso_flow(p[C_EXH], p[B_EXH], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
-            fout += iso_flow(p[C_LEAK], p[B_LEAK], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            if (p[LAW] > 0.5) out_t = 1.0 / sqrt(s[S_TR]);   /* orifice mass flow ~ p_up / sqrt(T_up) */
+            if (is_open(s, p, 1)) {
+                fin = iso_flow(p[C_SUP], p[B_SUP], ps, pc, gp[G_RHO_ANR], gp[G_RLAM]);
+                if (fin < 0.0) fin *= out_t;
+            } else fout += out_t * iso_flow(p[C_VENT], p[B_VENT], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            if (is_open(s, p, 0))
+                fout += out_t * iso_flow(p[C_EXH], p[B_EXH], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
+            fout += out_t * iso_flow(p[C_LEAK], p[B_LEAK], pc, gp[G_PATM], gp[G_RHO_ANR], gp[G_RLAM]);
             fout += p[LAM_LEAK] * gp[G_RHO_ANR] * pg;
             thq = table_angle(T + c * TABLE_N, p[TABLE_DP], pg);
             s[S_OM] += h * (p[WN] * p[WN] * (thq - s[S_TH]) - 2.0 * p[ZETA] * p[WN] * s[S_OM]);
@@ -67,7 +99,9 @@ static void integrate(int n, double t, double pump, const double *gp, const doub
             s[S_P] = pg;
             s[S_M] += h * (fin - fout);
             if (s[S_M] < 1e-15) s[S_M] = 1e-15;
-            if (p[K_FAST] != p[K_CH] || s[S_DP] != 0.0) {
+            if (p[LAW] > 0.5) {
+                energy_update(p, s, gp, m0, v, chamber_v(p, s, pg), pc, h, fin, fout);
+            } else if (p[K_FAST] != p[K_CH] || s[S_DP] != 0.0) {
                 /* a change of density moves the pressure along the fast index; the difference to the static
                  * law relaxes at HEAT (the air's temperature returning to the walls') */
                 double r0 = m0 / (v * gp[G_RHO_A]), r1 = s[S_M] / (chamber_v(p, s, pg) * gp[G_RHO_A]);
@@ -76,6 +110,15 @@ static void integrate(int n, double t, double pump, const double *gp, const doub
             }
             to_valves += fin;
             vented += fout;
+        }
+        if (gp[G_SUP_KIND] > 0.5) {
+            q = regulator_flow(h, to_valves, gp, GS);
+        } else {
+            GS[GS_SPIN] += (pump - GS[GS_SPIN]) * spin_a;
+            back = (ps - gp[G_PATM]) / gp[G_PMAX];
+            if (back > 1.0) back = 1.0;
+            q = gp[G_RHO_ANR] * gp[G_QFREE] * gp[G_PUMP_SCALE] * GS[GS_SPIN] * (1.0 - back);
+            if (q < 0.0) q = 0.0;
         }
         GS[GS_MS] += h * (q - to_valves);
         if (GS[GS_MS] < 1e-15) GS[GS_MS] = 1e-15;

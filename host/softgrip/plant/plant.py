@@ -9,14 +9,13 @@ pure-Python reference (reference.py) that does the same arithmetic.
 """
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import ckernel, layout as L, reference
-from .config import RHO_ANR, R_AIR, PlantConfig
+from .config import GAMMA_AIR, RHO_ANR, R_AIR, PlantConfig
 from .faults import make_fault
 from .mechanics import bending_angle, equivalent_bending_stiffness, geometry_arrays, volume_per_radian
 
@@ -66,7 +65,7 @@ class Plant:
     # Kernel parameters from the config, faults and effects (call after changing any of them).
     def rebuild(self) -> None:
         cfg = self.config
-        chans = [copy.deepcopy(cfg) for _ in range(self.n)]
+        chans = [cfg.for_channel(c) for c in range(self.n)]
         self._tube_factor = np.ones(self.n)
         self._stuck = np.full(self.n, -1.0)
         self._pump_factor = 1.0
@@ -107,6 +106,8 @@ class Plant:
             P[c, L.K_CH] = ch.polytropic_index
             P[c, L.K_FAST] = ch.fast_index or ch.polytropic_index
             P[c, L.HEAT] = ch.thermal_rate
+            P[c, L.LAW] = 1.0 if ch.law == "energy" else 0.0
+            P[c, L.HA] = ch.wall_heat_transfer
         gp = np.zeros(L.NGP)
         gp[L.G_PATM] = cfg.p_atm
         gp[L.G_K] = cfg.chamber.polytropic_index
@@ -119,15 +120,34 @@ class Plant:
         gp[L.G_HMAX] = cfg.max_substep
         gp[L.G_TAU] = max(cfg.sensor.time_constant, 1e-9)
         gp[L.G_RLAM] = 0.995
+        gp[L.G_CV] = R_AIR / (GAMMA_AIR - 1.0)
+        gp[L.G_GAMMA] = GAMMA_AIR
+        sup = cfg.supply
+        gp[L.G_SUP_KIND] = 1.0 if sup.kind == "regulated" else 0.0
+        gp[L.G_SET] = sup.set_pressure
+        gp[L.G_FLOW_LIM] = RHO_ANR * sup.flow_limit
+        gp[L.G_DROOP] = sup.droop / RHO_ANR
+        gp[L.G_REG_TAU] = sup.response_time
+        gp[L.G_SPIN_TAU] = cfg.pump.spinup_time
+        sens = [cc.sensor for cc in chans]
+        self._sensor_offset = np.array([sc.offset for sc in sens])
+        self._sensor_gain = np.array([sc.gain for sc in sens])
+        self._sensor_noise = np.array([sc.noise for sc in sens])
         self.P, self.T, self.GP = np.ascontiguousarray(P), np.ascontiguousarray(T), gp
 
-    # Back to rest: atmospheric everywhere, fingers straight, valves de-energised.
+    # Back to rest: atmospheric chambers at the wall temperature, fingers straight, valves de-energised, the
+    # pump stopped and its supply at atmosphere, or a regulated supply already at its set pressure.
     def reset(self) -> None:
-        rho_a = self.GP[L.G_RHO_A]
+        gp = self.GP
+        rho_a = gp[L.G_RHO_A]
         self.S = np.zeros((self.n, L.NS))
         self.S[:, L.S_M] = rho_a * self.P[:, L.V0]
+        self.S[:, L.S_TR] = 1.0
         self.GS = np.zeros(L.NGS)
-        self.GS[L.GS_MS] = rho_a * self.GP[L.G_VS]
+        self.GS[L.GS_MS] = rho_a * gp[L.G_VS]
+        if gp[L.G_SUP_KIND] > 0.5:
+            self.GS[L.GS_PREG] = gp[L.G_SET]
+            self.GS[L.GS_MS] *= ((gp[L.G_SET] + gp[L.G_PATM]) / gp[L.G_PATM]) ** (1.0 / gp[L.G_K])
 
     @property
     def time(self) -> float:
@@ -179,11 +199,12 @@ class Plant:
     def _output(self, plag, p, theta, ps) -> PlantOutput:
         sc = self.config.sensor
         vcc = sc.vcc * self._vcc_factor
-        volts = vcc * (sc.offset + sc.gain * plag) + self._rng.normal(0.0, sc.noise, self.n)
+        volts = vcc * (self._sensor_offset + self._sensor_gain * plag) + self._rng.normal(0.0, 1.0, self.n) * self._sensor_noise
         volts = np.clip(volts, sc.v_min, vcc - sc.v_max_margin)
         supply_volts = float("nan")
         if sc.supply_sensor:
-            supply_volts = float(np.clip(vcc * (sc.offset + sc.gain * ps) + self._rng.normal(0.0, sc.noise),
+            supply_volts = float(np.clip(vcc * (self._sensor_offset[0] + self._sensor_gain[0] * ps)
+                                         + self._rng.normal(0.0, self._sensor_noise[0]),
                                          sc.v_min, vcc - sc.v_max_margin))
         out = PlantOutput(volts, p, theta, supply_volts, float(ps), float(vcc), self.time)
         for e in self._faults + self.effects:
@@ -222,11 +243,12 @@ class Plant:
     def _batch_output(self, t, plag, p, theta, ps) -> dict:
         sc = self.config.sensor
         vcc = sc.vcc * self._vcc_factor
-        volts = np.clip(vcc * (sc.offset + sc.gain * plag) + self._rng.normal(0.0, sc.noise, plag.shape),
-                        sc.v_min, vcc - sc.v_max_margin)
+        volts = np.clip(vcc * (self._sensor_offset + self._sensor_gain * plag)
+                        + self._rng.normal(0.0, 1.0, plag.shape) * self._sensor_noise, sc.v_min, vcc - sc.v_max_margin)
         supply_volts = np.full(len(t), np.nan)
         if sc.supply_sensor:
-            supply_volts = np.clip(vcc * (sc.offset + sc.gain * ps) + self._rng.normal(0.0, sc.noise, len(t)),
+            supply_volts = np.clip(vcc * (self._sensor_offset[0] + self._sensor_gain[0] * ps)
+                                   + self._rng.normal(0.0, self._sensor_noise[0], len(t)),
                                    sc.v_min, vcc - sc.v_max_margin)
         res = {"time": t, "sensor_volts": volts, "pressure": p, "angle": theta, "supply_pressure": ps,
                "supply_volts": supply_volts, "vcc": np.full(len(t), vcc)}

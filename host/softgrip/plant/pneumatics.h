@@ -4,7 +4,7 @@
 #define SOFTGRIP_PNEUMATICS_H
 #include <math.h>
 
-#define TABLE_N 64
+#include "plant_layout.h"
 
 /* ISO 6358 mass flow (kg/s) from absolute pressure pu to pd, signed, with a linear laminar end zone. */
 static double iso_flow(double c, double b, double pu, double pd, double rho_anr, double r_lam) {
@@ -22,8 +22,9 @@ static double iso_flow(double c, double b, double pu, double pd, double rho_anr,
 /* Quasi-static angle (rad) at gauge pressure pg from the odd-symmetric table. */
 static double table_angle(const double *tab, double dp, double pg) {
     double s = pg < 0.0 ? -1.0 : 1.0, x = fabs(pg) / dp;
-    int i = (int)x;
-    if (i >= TABLE_N - 1) i = TABLE_N - 2;
+    int i;
+    if (x != x) x = 0.0;                                /* not a number: never index out of bounds */
+    i = x < TABLE_N - 1 ? (int)x : TABLE_N - 2;         /* beyond the table: its last segment, extrapolated */
     return s * (tab[i] + (tab[i + 1] - tab[i]) * (x - i));
 }
 

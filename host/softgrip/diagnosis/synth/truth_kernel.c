@@ -9,10 +9,7 @@
 
 #include "pneumatics.h"  /* from host/softgrip/plant */
 
-/* nominal plant arrays (softgrip.plant.layout) */
-enum { C_SUP, B_SUP, C_VENT, B_VENT, C_EXH, B_EXH, C_LEAK, B_LEAK, D_ON, D_OFF, DX_ON, DX_OFF,
-       V0, DV_DTH, DV_DP, WN, ZETA, STUCK_SUP, STUCK_EXH, TABLE_DP, K_CH, K_FAST, HEAT, LAM_LEAK, NP };
-enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_HMAX, G_TAU, G_RLAM, NGP };
+/* nominal plant arrays: plant_layout.h (generated from softgrip.plant.layout), included by pneumatics.h */
 /* truth per-channel parameters */
 enum { TP_DV, TP_GAIN, TP_LAG1, TP_LAG2, TP_COIL_TAU, TP_COIL_ON, TP_COIL_OFF, TP_CSUP_F, TP_BSUP, TP_CEXH_F,
        TP_TUBE_N, TP_TUBE_VOL, TP_TUBE_C, TP_VALVE_C, TP_VALVE_CE, TP_LEAK_K, TP_THERM_TAU,

@@ -184,3 +184,23 @@ def test_replayed_exhaust_commands_hold_and_vent_a_2_2_pair():
     assert p[990] > 0.95 * p[310] > 10e3 and p[-1] < 0.05 * p[990]
     sealed = Plant(cfg).replay(t, valves, 1.0, np.zeros((n, 1), bool))["pressure"][:, 0]
     assert sealed[-1] > 0.95 * p[310]
+
+
+def _held(cfg, duty, seconds=4.0, pwm_ticks=50):
+    cfg = PlantConfig.from_dict({**cfg.to_dict(), "channels": 1})
+    plant = Plant(cfg)
+    on = int(round(duty * pwm_ticks))
+    p = [plant.step(1e-3, [i % pwm_ticks < on], 1.0).pressure[0] for i in range(int(seconds * 1000))]
+    return float(np.mean(p[-1500:]))
+
+
+def test_regulated_rig_reaches_and_holds_the_paper_steps_where_the_pump_rig_cannot():
+    from softgrip.emulator.rigs import plant_config, settings
+    reg = plant_config("regulated")
+    assert reg.supply.kind == "regulated" and reg.sensor.supply_sensor and settings("regulated")["supply_fitted"] == 1
+    plant = Plant(PlantConfig.from_dict({**reg.to_dict(), "channels": 1}))
+    t_reach = next(i for i in range(1000) if plant.step(1e-3, [True], 0.0).pressure[0] >= 0.45e6) * 1e-3
+    assert t_reach < 0.1                                                # 0.5 MPa step: 90 % in ~32 ms
+    assert _held(reg, 0.7) > 0.5e6 and 0.08e6 < _held(reg, 0.25) < 0.15e6   # 20 Hz PWM of a 3/2 valve
+    assert _held(PlantConfig(), 0.95) < 0.3e6                           # the pump rig vents more than it pumps
+    assert plant_config("hold-pair").valve.kind == "2/2"

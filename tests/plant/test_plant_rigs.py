@@ -166,7 +166,7 @@ def test_per_channel_parameters_and_bad_lists():
         PlantConfig.from_dict({"supply": {"kind": "compressor"}})
     with pytest.raises(ValueError, match="chamber.law"):
         PlantConfig.from_dict({"chamber": {"law": "isothermal"}})
-    with pytest.raises(ValueError, match="must be float"):
+    with pytest.raises(ValueError, match="tube.length must be a number"):
         PlantConfig.from_dict({"tube": {"length": "long"}})
 
 

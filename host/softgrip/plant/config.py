@@ -215,7 +215,7 @@ class PlantConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "PlantConfig":
-        return _from_plain(cls, d).validate()
+        return _from_plain(cls, d, "").validate()
 
     @classmethod
     def load(cls, path) -> "PlantConfig":
@@ -224,6 +224,61 @@ class PlantConfig:
 
     def dump(self, path) -> None:
         Path(path).write_text(dumps_toml(self.to_dict()))
+
+
+# Plausible ranges (SI) of the values a user writes for a rig: a value outside is most likely in the wrong unit.
+# section.key -> (low, high, SI unit).
+PLAUSIBLE = {
+    "channels": (1, 8, ""),
+    "p_atm": (5e4, 1.2e5, "Pa"),
+    "temperature": (250.0, 350.0, "K"),
+    "pump.free_flow": (1e-7, 1e-2, "m^3/s ANR"),
+    "pump.max_pressure": (1e4, 1.5e6, "Pa"),
+    "pump.supply_volume": (1e-7, 1e-2, "m^3"),
+    "pump.spinup_time": (0.0, 2.0, "s"),
+    "supply.set_pressure": (1e3, 1.0e6, "Pa"),
+    "supply.flow_limit": (0.0, 0.1, "m^3/s ANR"),
+    "supply.droop": (0.0, 1e11, "Pa per m^3/s ANR"),
+    "supply.response_time": (0.0, 10.0, "s"),
+    "valve.conductance": (1e-11, 1e-6, "m^3/(s Pa)"),
+    "valve.critical_ratio": (0.0, 0.99, ""),
+    "valve.exhaust_conductance": (0.0, 1e-6, "m^3/(s Pa)"),
+    "valve.exhaust_critical_ratio": (0.0, 0.99, ""),
+    "valve.delay_on": (0.0, 0.1, "s"),
+    "valve.delay_off": (0.0, 0.1, "s"),
+    "exhaust_valve.conductance": (0.0, 1e-6, "m^3/(s Pa)"),
+    "exhaust_valve.critical_ratio": (0.0, 0.99, ""),
+    "exhaust_valve.delay_on": (0.0, 0.1, "s"),
+    "exhaust_valve.delay_off": (0.0, 0.1, "s"),
+    "tube.length": (0.0, 20.0, "m"),
+    "tube.inner_diameter": (1e-4, 0.02, "m"),
+    "tube.friction_factor": (0.0, 0.2, ""),
+    "chamber.polytropic_index": (1.0, 1.4, ""),
+    "chamber.wall_heat_transfer": (0.0, 100.0, "W/K"),
+    "chamber.dead_volume": (0.0, 1e-3, "m^3"),
+    "chamber.wall_compliance": (0.0, 1e-9, "m^3/Pa"),
+    "chamber.leak_conductance": (0.0, 1e-7, "m^3/(s Pa)"),
+    "sensor.vcc": (2.5, 12.0, "V"),
+    "sensor.offset": (0.0, 0.5, "fraction of Vs"),
+    "sensor.gain": (1e-9, 1e-4, "fraction of Vs per Pa"),
+    "sensor.noise": (0.0, 0.1, "V"),
+    "sensor.time_constant": (0.0, 0.5, "s"),
+}
+
+
+# One line per value of cfg outside PLAUSIBLE (each value of a per-channel list is checked).
+def implausible(cfg: "PlantConfig") -> list[str]:
+    out = []
+    for key, (lo, hi, unit) in PLAUSIBLE.items():
+        obj = cfg
+        for part in key.split("."):
+            obj = getattr(obj, part)
+        for i, v in enumerate(obj if isinstance(obj, list) else [obj]):
+            if not lo <= v <= hi:
+                where = f"{key}[{i + 1}]" if isinstance(obj, list) else key
+                out.append(f"{where} = {v:g} is outside {lo:g}..{hi:g}{' ' + unit if unit else ''} "
+                           "(values are SI: m, Pa, s, m^3/s)")
+    return out
 
 
 # Dataclass -> nested dict of plain values.
@@ -235,29 +290,30 @@ def _to_plain(obj):
     return obj
 
 
-# Nested dict -> dataclass; unknown keys raise ValueError.
-def _from_plain(cls, d):
+# Nested dict -> dataclass; unknown keys and wrong types raise ValueError naming the TOML key (where = "tube").
+def _from_plain(cls, d, where):
     if not isinstance(d, dict):
-        raise ValueError(f"expected a table for {cls.__name__}")
+        raise ValueError(f"expected a table [{where}]" if where else "expected a table")
     known = {f.name: f for f in fields(cls)}
     unknown = set(d) - set(known)
     if unknown:
-        raise ValueError(f"unknown key(s) in {cls.__name__}: {', '.join(sorted(unknown))}")
+        raise ValueError(f"unknown key(s) in {'[' + where + ']' if where else 'the top level'}: "
+                         f"{', '.join(sorted(unknown))}")
     kwargs = {}
     defaults = cls()
     for name, value in d.items():
         current = getattr(defaults, name)
         if is_dataclass(current):
-            kwargs[name] = _from_plain(type(current), value)
+            kwargs[name] = _from_plain(type(current), value, f"{where}.{name}" if where else name)
         elif isinstance(value, list) and isinstance(current, (int, float, str)) and not isinstance(current, bool):
-            kwargs[name] = [_plain_value(cls, name, current, v) for v in value]   # one per channel
+            kwargs[name] = [_plain_value(where, name, current, v) for v in value]   # one per channel
         else:
-            kwargs[name] = _plain_value(cls, name, current, value)
+            kwargs[name] = _plain_value(where, name, current, value)
     return cls(**kwargs)
 
 
 # One value converted to the type of the field's default; ValueError naming the field otherwise.
-def _plain_value(cls, name, current, value):
+def _plain_value(where, name, current, value):
     try:
         if isinstance(current, bool):
             if not isinstance(value, bool):
@@ -276,7 +332,9 @@ def _plain_value(cls, name, current, value):
         if isinstance(current, str) and not isinstance(value, str):
             raise TypeError
     except TypeError:
-        raise ValueError(f"{cls.__name__}.{name} must be {type(current).__name__}, got {value!r}") from None
+        kind = {"float": "a number (SI units)", "int": "an integer", "bool": "true or false", "str": "a string"}
+        raise ValueError(f"{where + '.' if where else ''}{name} must be {kind.get(type(current).__name__, type(current).__name__)}, "
+                         f"got {value!r}") from None
     return value
 
 

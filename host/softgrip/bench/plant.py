@@ -20,9 +20,8 @@ def _inputs(n_ch, seconds, dt=1e-3):
 
 # Real-time factor of replaying `seconds` of 1 kHz inputs on n_ch channels with the given kernel
 # (best of `repeats` runs: the machine is shared, and the fastest run is the least disturbed one).
-def _replay_factor(n_ch, seconds, kernel, repeats=3):
-    cfg = PlantConfig()
-    cfg.channels = n_ch
+def _replay_factor(n_ch, seconds, kernel, repeats=3, rig: dict | None = None):
+    cfg = PlantConfig.from_dict({**(rig or {}), "channels": n_ch})
     t, v, p = _inputs(n_ch, seconds)
     best = float("inf")
     for _ in range(repeats):
@@ -43,6 +42,10 @@ def run() -> list[Figure]:
     c4 = _replay_factor(4, 30.0, "c")
     figs.append(Figure("plant replay, 4 channels at 1 kHz (C kernel)", round(c4), "x real time", ">= 500",
                        c4 >= 500, f"pure-Python reference {py4:.0f}x ({c4 / py4:.0f}x slower)"))
+    rig = {"chamber": {"law": "energy"}, "supply": {"kind": "regulated"}}
+    c4r = _replay_factor(4, 30.0, "c", rig=rig)
+    figs.append(Figure("plant replay, 4 channels, energy chamber + regulated supply", round(c4r), "x real time",
+                       ">= 500", c4r >= 500, f"{c4r / c4:.2f}x the default rig's rate in this run"))
     plant = Plant()
     v = np.array([True, False, True, False])
     n = 20000

@@ -64,7 +64,7 @@ class ScriptedBoard:
             return
         n = self.channels
         self.send("TELEMETRY", counter=c, time=(time.monotonic() % 4000), flags=1, faults=0, supply=0, rx_errors=0,
-                  pressure=self.pressure, setpoint=[0.0] * n, duty=[0.0] * n, mode_fault=[0] * n, exhaust_duty=[0.0] * n)
+                  pressure=self.pressure, setpoint=[0.0] * n, duty=[0.0] * n, mode_fault=[0] * n)
 
     # ------------------------------------------------------------------ loop
     def _slave_open(self) -> bool:

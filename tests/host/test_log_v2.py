@@ -17,7 +17,7 @@ def _frames(n):
     dec = TelemetryDecoder()
     return [dec.decode(encode_payload("TELEMETRY", counter=c, time=c * 0.005, flags=1, faults=0, supply=0,
                                       rx_errors=0, pressure=[1000.0, 2000.0], setpoint=[0.0, 0.0],
-                                      duty=[0.0, 0.5], mode_fault=[3 << 5, 3 << 5], exhaust_duty=[0.25, 0.0]))
+                                      duty=[-0.25, 0.5], mode_fault=[3 << 5, 3 << 5]))
             for c in range(n)]
 
 

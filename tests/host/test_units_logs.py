@@ -35,8 +35,7 @@ def _frames(n, skip=()):
         if c in skip:
             continue
         p = encode_payload("TELEMETRY", counter=c, time=c * 0.005, flags=1, faults=0, supply=0, rx_errors=0,
-                           pressure=[c * 32.0, 1000.0], setpoint=[5e4, 0], duty=[0.25, 0], mode_fault=[3 << 5, 0],
-                           exhaust_duty=[0.0, 0.5])
+                           pressure=[c * 32.0, 1000.0], setpoint=[5e4, 0], duty=[0.25, 0], mode_fault=[3 << 5, 0])
         out.append(dec.decode(p))
     return out
 
@@ -81,7 +80,7 @@ def test_writer_unwraps_the_firmware_clock(tmp_path):
     frames = []
     for c, t in enumerate([4294.0, 4294.9, 0.1, 1.0]):
         p = encode_payload("TELEMETRY", counter=c, time=t, flags=0, faults=0, supply=0, rx_errors=0,
-                           pressure=[0.0], setpoint=[0.0], duty=[0.0], mode_fault=[0], exhaust_duty=[0.0])
+                           pressure=[0.0], setpoint=[0.0], duty=[0.0], mode_fault=[0])
         frames.append(dec.decode(p))
     path = tmp_path / "wrap.csv"
     with LogWriter(path, 1) as w:

@@ -306,14 +306,14 @@ int32_t setpoint_q8(uint8_t ch) {
 // Supply-valve duty demanded.
 uint16_t duty(uint8_t ch) { return st[ch].mode == Mode::VENT || st[ch].pid.out <= 0 ? 0 : (uint16_t)st[ch].pid.out; }
 
-// Exhaust-valve duty demanded, 0..10000: the fraction of the period the 2/2 exhaust valve is open (its coil
-// released), the complement of the energised fraction drive_c gives the coil; 0 without exhaust valves.
-uint16_t exhaust_duty(uint8_t ch) {
+// Valve command for telemetry, -10000..10000: the supply-valve duty when > 0; with 2/2 pairs, minus the fraction
+// of the period the exhaust valve is open (its coil released; drive_c) in VENT and the closed-loop modes. In the
+// open-loop modes the exhaust follows the supply coil (open = 1 - duty), so the supply duty says both.
+int16_t command(uint8_t ch) {
   const State& s = st[ch];
-  if (!exhaust_fitted) return 0;
-  if (s.mode == Mode::VENT) return valve::DUTY_FULL;
-  if (s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) return (uint16_t)(valve::DUTY_FULL - duty(ch));
-  return s.pid.out < 0 ? (uint16_t)(-s.pid.out) : 0;
+  if (!exhaust_fitted || s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) return (int16_t)duty(ch);
+  if (s.mode == Mode::VENT) return -(int16_t)valve::DUTY_FULL;
+  return s.pid.out;
 }
 
 // True when the last setpoint was clipped.

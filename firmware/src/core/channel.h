@@ -45,8 +45,8 @@ float setpoint(uint8_t ch);
 int32_t setpoint_q8(uint8_t ch);
 // Supply-valve duty demanded, 0..10000.
 uint16_t duty(uint8_t ch);
-// Exhaust-valve duty demanded (fraction of the period the 2/2 exhaust valve is open), 0..10000.
-uint16_t exhaust_duty(uint8_t ch);
+// Valve command for telemetry: supply duty (> 0) or, with 2/2 pairs, minus the exhaust's open fraction.
+int16_t command(uint8_t ch);
 // True when the last setpoint was clipped to [0, p_max].
 bool clipped(uint8_t ch);
 // True while the supply coil is energised (logically open).

@@ -75,8 +75,7 @@ uint8_t build(uint8_t* out) {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) {
     m.ch[c].pressure = pa32(sensors::pressure_q8(c));
     m.ch[c].setpoint = pa32(channel::setpoint_q8(c));
-    m.ch[c].duty = channel::duty(c);
-    m.ch[c].exhaust_duty = channel::exhaust_duty(c);
+    m.ch[c].duty = channel::command(c);
     m.ch[c].mode_fault = (uint8_t)((channel::mode(c) << 5) | (safety::channel_faults(c) & 0x1F));
   }
   return encode(m, out, cfg::CHANNELS);

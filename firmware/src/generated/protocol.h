@@ -11,7 +11,7 @@ void sg_flash_read(void* dst, const void* src, uint8_t n);
 
 namespace proto {
 
-constexpr uint32_t SCHEMA_HASH = 0x93A814F1UL;
+constexpr uint32_t SCHEMA_HASH = 0x6B61AE42UL;
 constexpr uint8_t PROTOCOL_VERSION = 1;
 constexpr uint8_t MAX_CHANNELS = 8;
 constexpr uint8_t MAX_PAYLOAD = 64;
@@ -572,13 +572,12 @@ inline bool decode(const uint8_t* in, uint8_t len, IdentifyMsg& m) {
 // Periodic state. `counter` increments per telemetry frame so the host can count gaps.
 constexpr uint8_t MSG_TELEMETRY = 0x82;
 constexpr uint8_t TELEMETRY_LEN = 13;  // plus CHANNEL_LEN per channel
-constexpr uint8_t TELEMETRY_CHANNEL_LEN = 9;
+constexpr uint8_t TELEMETRY_CHANNEL_LEN = 7;
 struct TelemetryMsgChannel {
   int16_t pressure;  // Pa x 32.0
   int16_t setpoint;  // Pa x 32.0
-  uint16_t duty;  // 1 x 0.0001
+  int16_t duty;  // 1 x 0.0001
   uint8_t mode_fault;
-  uint16_t exhaust_duty;  // 1 x 0.0001
 };
 struct TelemetryMsg {
   uint16_t counter;
@@ -601,15 +600,14 @@ inline uint8_t encode(const TelemetryMsg& m, uint8_t* out, uint8_t channels) {
   for (uint8_t i = 0; i < channels; ++i) {
     put_i16(p, m.ch[i].pressure);
     put_i16(p, m.ch[i].setpoint);
-    put_u16(p, m.ch[i].duty);
+    put_i16(p, m.ch[i].duty);
     put_u8(p, m.ch[i].mode_fault);
-    put_u16(p, m.ch[i].exhaust_duty);
   }
   return (uint8_t)(p - out);
 }
 // Reads TELEMETRY from a payload; false when the length is wrong.
 inline bool decode(const uint8_t* in, uint8_t len, TelemetryMsg& m, uint8_t channels) {
-  if (channels > MAX_CHANNELS || len != 13 + channels * 9) return false;
+  if (channels > MAX_CHANNELS || len != 13 + channels * 7) return false;
   const uint8_t* p = in;
   m.counter = get_u16(p);
   m.time = get_u32(p);
@@ -620,9 +618,8 @@ inline bool decode(const uint8_t* in, uint8_t len, TelemetryMsg& m, uint8_t chan
   for (uint8_t i = 0; i < channels; ++i) {
     m.ch[i].pressure = get_i16(p);
     m.ch[i].setpoint = get_i16(p);
-    m.ch[i].duty = get_u16(p);
+    m.ch[i].duty = get_i16(p);
     m.ch[i].mode_fault = get_u8(p);
-    m.ch[i].exhaust_duty = get_u16(p);
   }
   return true;
 }

@@ -18,8 +18,7 @@ def _stream(frames: int, channels: int = 4) -> bytes:
         payload = P.encode_payload(
             "TELEMETRY", counter=i & 0xFFFF, time=i * 0.002, flags=1, faults=0, supply=4e5, rx_errors=0,
             pressure=[rng.uniform(0, 6e5) for _ in range(channels)], setpoint=[5e4] * channels,
-            duty=[rng.random() for _ in range(channels)], mode_fault=[3 << 5] * channels,
-            exhaust_duty=[0.0] * channels)
+            duty=[rng.random() for _ in range(channels)], mode_fault=[3 << 5] * channels)
         out += P.encode_frame(i, P.MESSAGES["TELEMETRY"].id, payload)
     return bytes(out)
 

@@ -6,7 +6,7 @@ import struct
 import numpy as np
 
 from .codec import DecodeError
-from .generated import MESSAGES
+from .generated import MESSAGES, Mode
 
 SPEC = MESSAGES["TELEMETRY"]
 MSG_ID = SPEC.id
@@ -18,8 +18,8 @@ _S = _SCALE["supply"]
 _NFIX = len(SPEC.fields)
 _NCH = len(SPEC.channel_fields)
 assert [f.name for f in SPEC.fields] == ["counter", "time", "flags", "faults", "supply", "rx_errors"]
-assert [f.name for f in SPEC.channel_fields] == ["pressure", "setpoint", "duty", "mode_fault", "exhaust_duty"]
-_E = _SCALE["exhaust_duty"]
+assert [f.name for f in SPEC.channel_fields] == ["pressure", "setpoint", "duty", "mode_fault"]
+_OPEN_LOOP = (int(Mode.DUTY), int(Mode.POT_DUTY))   # a 2/2 pair's exhaust follows the supply coil (drive.h)
 
 
 class Telemetry:
@@ -46,14 +46,18 @@ class Telemetry:
     def setpoint(self) -> np.ndarray:
         return np.array(self.raw[1::_NCH], dtype=float) * _P
 
+    # Supply-valve duty (the frame's signed valve command where it is positive).
     @property
     def duty(self) -> np.ndarray:
-        return np.array(self.raw[2::_NCH], dtype=float) * _D
+        return np.maximum(np.array(self.raw[2::_NCH], dtype=float), 0.0) * _D
 
-    # Fraction of the PWM period each channel's 2/2 exhaust valve is commanded open (0 without exhaust valves).
+    # Fraction of the PWM period each channel's 2/2 exhaust valve is commanded open (meaningful on a board with
+    # exhaust valves): minus the negative valve command, or 1 - duty in the open-loop modes.
     @property
     def exhaust_duty(self) -> np.ndarray:
-        return np.array(self.raw[4::_NCH], dtype=float) * _E
+        cmd = np.array(self.raw[2::_NCH], dtype=float) * _D
+        open_loop = np.isin(self.mode, _OPEN_LOOP)
+        return np.where(open_loop, 1.0 - np.maximum(cmd, 0.0), np.maximum(-cmd, 0.0))
 
     @property
     def mode(self) -> np.ndarray:
@@ -69,7 +73,7 @@ class Telemetry:
         out = [self.time, self.counter]
         for i in range(0, len(r), _NCH):
             mf = r[i + 3]
-            out += (r[i] * _P, r[i + 1] * _P, r[i + 2] * _D, mf >> 5, mf & 0x1F)
+            out += (r[i] * _P, r[i + 1] * _P, max(r[i + 2], 0) * _D, mf >> 5, mf & 0x1F)
         out += (self.faults, self.flags, self.flags & 1, self.supply)
         return out
 

@@ -30,7 +30,7 @@ PER_CHANNEL_GLOBAL = {"sensor": ("vcc", "v_min", "v_max_margin", "supply_sensor"
 class PumpConfig:
     free_flow: float = 3.0e-3 / 60.0   # m^3/s (ANR) at zero back pressure, 3 L/min [estimate: DC mini diaphragm pump]
     max_pressure: float = 600e3        # Pa gauge, dead-head pressure [estimate; the firmware's supply_off is 550 kPa]
-    supply_volume: float = 20e-6       # m^3, pump head + manifold + tubing to the valves [estimate]
+    supply_volume: float = 20e-6       # m^3, supply node: pump head (or regulator outlet) + manifold + tubing to the valves [estimate]
     nominal_voltage: float = 12.0      # V, pump supply [estimate]
     spinup_time: float = 0.0           # s, first-order lag of the pump's flow after a change of duty (0 = instant;
                                        # tens of ms for a DC mini diaphragm pump [estimate])

@@ -316,9 +316,9 @@ def _from_plain(cls, d, where):
 def _plain_value(where, name, current, value):
     try:
         if isinstance(current, bool):
-            if not isinstance(value, bool):
-                raise TypeError
-            return value
+            if value in (0, 1) and not isinstance(value, float):
+                return bool(value)
+            raise TypeError
         if isinstance(current, int):
             if isinstance(value, float) and value.is_integer():
                 value = int(value)

@@ -11,7 +11,7 @@ void sg_flash_read(void* dst, const void* src, uint8_t n);
 
 namespace proto {
 
-constexpr uint32_t SCHEMA_HASH = 0xC2EB431BUL;
+constexpr uint32_t SCHEMA_HASH = 0x6B61AE42UL;
 constexpr uint8_t PROTOCOL_VERSION = 1;
 constexpr uint8_t MAX_CHANNELS = 8;
 constexpr uint8_t MAX_PAYLOAD = 64;
@@ -576,7 +576,7 @@ constexpr uint8_t TELEMETRY_CHANNEL_LEN = 7;
 struct TelemetryMsgChannel {
   int16_t pressure;  // Pa x 32.0
   int16_t setpoint;  // Pa x 32.0
-  uint16_t duty;  // 1 x 0.0001
+  int16_t duty;  // 1 x 0.0001
   uint8_t mode_fault;
 };
 struct TelemetryMsg {
@@ -600,7 +600,7 @@ inline uint8_t encode(const TelemetryMsg& m, uint8_t* out, uint8_t channels) {
   for (uint8_t i = 0; i < channels; ++i) {
     put_i16(p, m.ch[i].pressure);
     put_i16(p, m.ch[i].setpoint);
-    put_u16(p, m.ch[i].duty);
+    put_i16(p, m.ch[i].duty);
     put_u8(p, m.ch[i].mode_fault);
   }
   return (uint8_t)(p - out);
@@ -618,7 +618,7 @@ inline bool decode(const uint8_t* in, uint8_t len, TelemetryMsg& m, uint8_t chan
   for (uint8_t i = 0; i < channels; ++i) {
     m.ch[i].pressure = get_i16(p);
     m.ch[i].setpoint = get_i16(p);
-    m.ch[i].duty = get_u16(p);
+    m.ch[i].duty = get_i16(p);
     m.ch[i].mode_fault = get_u8(p);
   }
   return true;

@@ -1,8 +1,10 @@
 """Flashing the firmware: avrdude through the Mega's stk500v2 bootloader, or PlatformIO."""
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 from .errors import SoftgripError
@@ -39,10 +41,39 @@ def avrdude_command(port: str, hex_path: Path, baud: int = 115200) -> list[str]:
             "-U", f"flash:w:{hex_path}:i"]
 
 
+# Drops DTR for `low` s through the termios (speed B0, the POSIX hang-up, which USB serial drivers turn into DTR
+# low) and raises it again: the Mega's auto-reset edge, into its bootloader. avrdude toggles DTR itself with
+# TIOCMSET, which ports without modem lines (the emulator's pty) refuse; this pulse resets those boards too.
+# The port is left with HUPCL clear, so closing it keeps DTR up.
+def pulse_dtr(port: str, low: float = 0.05) -> None:
+    try:
+        import termios
+    except ImportError:                      # no termios (Windows): avrdude's own toggle does it
+        return
+    try:
+        fd = os.open(port, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+    except OSError as exc:
+        raise SoftgripError(f"cannot open {port}: {exc.strerror}") from None
+    try:
+        attrs = termios.tcgetattr(fd)
+        attrs[2] &= ~termios.HUPCL
+        speeds = attrs[4], attrs[5]
+        attrs[4] = attrs[5] = termios.B0
+        termios.tcsetattr(fd, termios.TCSANOW, attrs)
+        time.sleep(low)
+        attrs[4], attrs[5] = speeds if speeds[0] != termios.B0 else (termios.B115200, termios.B115200)
+        termios.tcsetattr(fd, termios.TCSANOW, attrs)
+    except termios.error:
+        pass                                 # not a terminal (a socket, a file): nothing to pulse
+    finally:
+        os.close(fd)
+
+
 # Flashes with avrdude; raises SoftgripError with avrdude's last meaningful line on failure.
 def flash_avrdude(port: str, hex_path: Path, timeout: float = 180.0) -> str:
     if shutil.which("avrdude") is None:
         raise SoftgripError("avrdude not found: install it (apt install avrdude), or PlatformIO (pip install platformio)")
+    pulse_dtr(port)
     try:
         proc = subprocess.run(avrdude_command(port, hex_path), capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:

@@ -42,17 +42,6 @@ def test_a_second_opener_is_not_a_dtr_edge(avr_board):
     assert dev.status().uptime > up_before
 
 
-def test_closed_port_then_open_resets():
-    with board("avr", clear=False) as (emu, dev):
-        first = dev.status().uptime
-        dev.close()
-        emu.wait_emulated(0.3)
-        with Device.open(emu.port, timeout=30) as again:
-            assert again.status().uptime < first + 0.3       # restarted by the reopen
-            assert "EXTERNAL" in again.identity.reset_causes()
-        assert emu.stats().port_opens == 2
-
-
 # Bad frames, each closed by one delimiter: garbage, truncated, corrupted, bad CRC; none may verify.
 def bad_frames(n: int, seed: int = 7) -> list[bytes]:
     rng = random.Random(seed)

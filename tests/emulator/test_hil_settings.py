@@ -32,7 +32,7 @@ def test_settings_survive_reset_and_corruption_loads_defaults(backend):
 
         emu.reset()                                   # the RESET pin: RAM state gone, EEPROM kept
         emu.wait_emulated(0.1)
-        with Device.open(emu.port, timeout=30) as dev2:     # reopening auto-resets once more
+        with Device.open(emu.port, timeout=30) as dev2:     # DTR stayed up: no second reset
             assert dev2.get_setting("kp", 2) == pytest.approx(3.5e-5, rel=1e-6)
             assert dev2.get_setting("link_timeout") == pytest.approx(1.25)
             assert not has_fault(dev2.status().faults, P.Fault.SETTINGS_DEFAULTED)
@@ -44,4 +44,4 @@ def test_settings_survive_reset_and_corruption_loads_defaults(backend):
             assert has_fault(dev3.status().faults, P.Fault.SETTINGS_DEFAULTED)
             assert dev3.get_setting("kp", 2) == pytest.approx(default_kp, rel=1e-6)
             assert dev3.get_setting("link_timeout") == pytest.approx(P.SETTINGS["link_timeout"].default)
-        assert emu.stats().resets >= 4
+        assert emu.stats().resets >= 3                  # the first open, two RESET pins (reopens keep DTR up)

@@ -4,6 +4,7 @@
 EMU_DIR := host/softgrip/emulator/harness
 EMU_OUT := $(BUILD)/emulator
 SIMAVR_FLAGS := $(shell pkg-config --cflags --libs simavr 2>/dev/null || echo -I/usr/include/simavr -lsimavr)
+AVR_LIBC_INCLUDE ?= /usr/lib/avr/include   # avr-libc's register files (Debian avr-libc), searched after the host's
 NATIVE_DIR := firmware/src/native
 NATIVE_SRCS := $(wildcard firmware/src/core/*.cpp) $(wildcard $(NATIVE_DIR)/*.cpp)
 NATIVE_HDRS := $(wildcard firmware/src/core/*.h) $(wildcard firmware/src/generated/*.h) $(wildcard $(NATIVE_DIR)/*.h) $(EMU_DIR)/lockstep.h
@@ -13,9 +14,9 @@ harness: harness-avr harness-native
 harness-avr: $(EMU_OUT)/softgrip-avr-harness
 harness-native: $(EMU_OUT)/softgrip-native-harness
 
-$(EMU_OUT)/softgrip-avr-harness: $(EMU_DIR)/avr_harness.c $(EMU_DIR)/lockstep.h
+$(EMU_OUT)/softgrip-avr-harness: $(EMU_DIR)/avr_harness.c $(EMU_DIR)/lockstep.h firmware/src/avr/board_mega2560.h
 	@mkdir -p $(EMU_OUT)
-	$(CC) -O2 -std=gnu11 -Wall -Wextra -o $@ $< -I$(EMU_DIR) $(SIMAVR_FLAGS)
+	$(CC) -O2 -std=gnu11 -Wall -Wextra -o $@ $< -I$(EMU_DIR) -Ifirmware/src -idirafter $(AVR_LIBC_INCLUDE) $(SIMAVR_FLAGS)
 
 $(EMU_OUT)/softgrip-native-harness: $(NATIVE_SRCS) $(NATIVE_HDRS)
 	@mkdir -p $(EMU_OUT)

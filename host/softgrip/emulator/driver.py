@@ -19,7 +19,8 @@ class DriverCounters:
     host_bytes_in: int = 0
     host_bytes_dropped: int = 0   # host bytes discarded while the host link is "lost" (fault injection)
     mcu_bytes_out: int = 0
-    port_opens: int = 0
+    port_opens: int = 0           # programs opening the port (each open is not necessarily a reset)
+    dtr_resets: int = 0           # resets by a rising DTR edge
     stopped: int = 0              # simavr cpu state when the MCU stopped (6 done, 7 crashed), else 0
 
 
@@ -66,10 +67,10 @@ class LockstepDriver:
     # sensors' supply sags (plant.vcc) their ratiometric output shrinks against it, the gain error to detect.
     def feed_sensors(self) -> None:
         out = self.output
-        volts = {i: float(v) for i, v in enumerate(out.sensor_volts[:self.channels])}
-        supply = getattr(out, "supply_volts", float("nan"))
+        volts = list(enumerate(out.sensor_volts[:self.channels].tolist()))
+        supply = getattr(out, "supply_volts", None)
         if supply is not None and not math.isnan(supply) and self.channels <= SUPPLY_ADC:
-            volts[SUPPLY_ADC] = float(supply)
+            volts.append((SUPPLY_ADC, float(supply)))
         self.harness.set_analogs(volts)
 
     # Applies one output edge from the harness to the held plant inputs.
@@ -83,14 +84,17 @@ class LockstepDriver:
         elif kind == "B":
             self.led = bool(value & 0x80)
 
-    # Moves host bytes to the MCU and handles the port-open auto-reset.
+    # Moves host bytes to the MCU and resets it on a rising DTR edge (the Mega's auto-reset capacitor).
     def service_port(self) -> None:
         port = self.port
         if port is None:
             return
-        if port.poll_opened():
-            self.counters.port_opens += 1
+        was_open = port.is_open
+        if port.poll_dtr():
+            self.counters.dtr_resets += 1
             self.reset(EXTRF)
+        if port.is_open and not was_open:
+            self.counters.port_opens += 1
         data = port.read()
         if data:
             if self.link_lost:
@@ -122,7 +126,7 @@ class LockstepDriver:
         if step.uart:
             self.counters.mcu_bytes_out += len(step.uart)
             if self.port is not None:
-                self.port.write(bytes(step.uart))
+                self.port.write(step.uart, step.cycle / F_CPU)
 
     # One lockstep step: host bytes in, MCU advance, plant replay, sensors out, pacing.
     def step(self) -> None:
@@ -130,6 +134,8 @@ class LockstepDriver:
         start = self.harness.cycle
         self.consume(self.harness.advance(self.step_cycles), start)
         self.feed_sensors()
+        if self.port is not None:
+            self.port.flush_due(self.harness.cycle / F_CPU)
         if self.trace is not None:
             self.trace.append((self.harness.cycle / F_CPU, self.output.pressure.copy()))
         self.counters.steps += 1

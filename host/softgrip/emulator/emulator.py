@@ -38,6 +38,7 @@ class EmulatorStats:
     mcu_bytes_out: int
     port_bytes_dropped: int      # MCU bytes discarded because no program had the port open
     port_opens: int
+    dtr_resets: int              # auto-resets: rising DTR edges (an open after a close with HUPCL, a B0 pulse)
     resets: int
     stopped: int
 
@@ -308,7 +309,7 @@ class Emulator:
             cpu_load=s.tick_sum / s.cycle if s.cycle else 0.0, rx_overruns=s.rx_overruns,
             uart_cycles_per_byte=s.uart_cycles_per_byte, host_bytes_in=c.host_bytes_in,
             host_bytes_dropped=c.host_bytes_dropped, mcu_bytes_out=c.mcu_bytes_out,
-            port_bytes_dropped=self.pty.dropped, port_opens=c.port_opens, resets=s.resets, stopped=c.stopped)
+            port_bytes_dropped=self.pty.dropped, port_opens=c.port_opens, dtr_resets=c.dtr_resets, resets=s.resets, stopped=c.stopped)
 
 
 __all__ = ["Emulator", "EmulatorStats", "EMULATOR_FAULTS", "FAULTS", "TICK_BUDGET", "TICK_CYCLES"]

@@ -1,6 +1,7 @@
 """Python end of the lockstep protocol (host/softgrip/emulator/harness/lockstep.h): drives one harness process."""
 from __future__ import annotations
 
+import os
 import struct
 import subprocess
 import tempfile
@@ -12,6 +13,12 @@ F_CPU = 16_000_000
 ADC_UNIT_V = 100e-6
 VREF_INDEX = 0xFE
 CPU_DONE, CPU_CRASHED = 6, 7
+_ADVANCE = struct.Struct("<cI")
+_ANALOG = struct.Struct("<cBI")
+_PORT_EVENT = struct.Struct("<QBB")
+_PUMP_EVENT = struct.Struct("<QH")
+_CYCLE = struct.Struct("<Q")
+_EVENT_SIZE = {0x50: 11, 0x4D: 11, 0x44: 9, 0x43: 2, 0x54: 2}   # bytes an event needs before it can be parsed
 
 
 class HarnessDied(SoftgripError):
@@ -54,26 +61,42 @@ class Harness:
         except OSError as exc:
             self._err.close()
             raise SoftgripError(f"cannot start emulator harness {argv[0]}: {exc}") from exc
-        self._out = self.proc.stdout
-        self._in = self.proc.stdin
+        self._out = self.proc.stdout.fileno()
+        self._in = self.proc.stdin.fileno()
+        self._pending = bytearray()                 # commands without a reply, sent with the next one that has
+        self._rbuf = bytearray()                    # reply bytes read but not parsed yet
         self.cycle = 0
 
-    # Sends raw command bytes.
+    # Queues command bytes; they go out in one write with the next command that expects a reply.
     def _send(self, data: bytes) -> None:
-        try:
-            self._in.write(data)
-        except (BrokenPipeError, OSError, ValueError) as exc:
-            raise self._died() from exc
+        self._pending += data
 
-    # Reads exactly n bytes of reply.
-    def _read(self, n: int) -> bytes:
-        buf = b""
-        while len(buf) < n:
-            chunk = self._out.read(n - len(buf))
+    # Writes the queued commands.
+    def _flush(self) -> None:
+        view = memoryview(self._pending)
+        try:
+            while view:
+                view = view[os.write(self._in, view):]
+        except OSError as exc:
+            raise self._died() from exc
+        finally:
+            view.release()
+        self._pending.clear()
+
+    # Reads at least n reply bytes into the buffer (one read usually brings a whole reply).
+    def _fill(self, n: int) -> None:
+        while len(self._rbuf) < n:
+            chunk = os.read(self._out, 1 << 16)
             if not chunk:
                 raise self._died()
-            buf += chunk
-        return buf
+            self._rbuf += chunk
+
+    # Takes exactly n reply bytes.
+    def _read(self, n: int) -> bytes:
+        self._fill(n)
+        data = bytes(self._rbuf[:n])
+        del self._rbuf[:n]
+        return data
 
     # Builds the error for a harness that went away, with its last stderr line.
     def _died(self) -> HarnessDied:
@@ -88,42 +111,56 @@ class Harness:
 
     # Runs the MCU for n cycles and collects what it did.
     def advance(self, cycles: int) -> Step:
-        self._send(b"A" + struct.pack("<I", cycles))
+        self._send(_ADVANCE.pack(b"A", cycles))
         return self._read_until_done()
 
-    # Parses events until the 'D' that ends a command.
+    # Parses events until the 'D' that ends a command (the queued commands are sent first).
     def _read_until_done(self) -> Step:
+        self._flush()
         step = Step()
-        read = self._read
+        buf = self._rbuf
+        pos = 0
         while True:
-            op = read(1)
-            if op == b"T":
-                n = read(1)[0]
-                step.uart += read(n)
-            elif op == b"P":
-                cyc, port, val = struct.unpack("<QBB", read(10))
+            if len(buf) < pos + 11:              # the longest event but 'T': top up so one check covers it
+                del buf[:pos]
+                pos = 0
+                self._fill(_EVENT_SIZE.get(buf[0], 2) if buf else 1)
+            op = buf[pos]
+            if op == 0x50:                       # 'P' u64 cycle, u8 port, u8 level
+                cyc, port, val = _PORT_EVENT.unpack_from(buf, pos + 1)
                 step.edges.append((cyc, chr(port), val))
-            elif op == b"M":
-                cyc, duty = struct.unpack("<QH", read(10))
+                pos += 11
+            elif op == 0x54:                     # 'T' u8 n, n bytes
+                n = buf[pos + 1]
+                if len(buf) < pos + 2 + n:
+                    del buf[:pos]
+                    pos = 0
+                    self._fill(2 + n)
+                step.uart += buf[pos + 2:pos + 2 + n]
+                pos += 2 + n
+            elif op == 0x4D:                     # 'M' u64 cycle, u16 duty
+                cyc, duty = _PUMP_EVENT.unpack_from(buf, pos + 1)
                 step.edges.append((cyc, "M", duty))
-            elif op == b"C":
-                step.stopped = read(1)[0]
-            elif op == b"D":
-                step.cycle = struct.unpack("<Q", read(8))[0]
-                self.cycle = step.cycle
+                pos += 11
+            elif op == 0x44:                     # 'D' u64 cycle
+                step.cycle = self.cycle = _CYCLE.unpack_from(buf, pos + 1)[0]
+                del buf[:pos + 9]
                 return step
+            elif op == 0x43:                     # 'C' u8 state
+                step.stopped = buf[pos + 1]
+                pos += 2
             else:
-                raise HarnessDied(f"emulator harness protocol error: unexpected byte {op!r}")
+                raise HarnessDied(f"emulator harness protocol error: unexpected byte {bytes([op])!r}")
 
     # Sets analog input `index` (0..15) to volts.
     def set_analog(self, index: int, volts: float) -> None:
-        units = max(0, int(round(volts / ADC_UNIT_V)))
-        self._send(struct.pack("<cBI", b"V", index, units))
+        self._send(_ANALOG.pack(b"V", index, max(0, int(round(volts / ADC_UNIT_V)))))
 
-    # Sets several analog inputs at once (one pipe write).
-    def set_analogs(self, volts: dict[int, float]) -> None:
-        self._send(b"".join(struct.pack("<cBI", b"V", i, max(0, int(round(v / ADC_UNIT_V))))
-                            for i, v in volts.items()))
+    # Sets several analog inputs at once: (index, volts) pairs.
+    def set_analogs(self, volts) -> None:
+        pack, pending = _ANALOG.pack, self._pending
+        for i, v in volts:
+            pending += pack(b"V", i, max(0, int(round(v / ADC_UNIT_V))))
 
     # Sets the ADC reference (AVCC), volts.
     def set_vref(self, volts: float) -> None:
@@ -147,6 +184,7 @@ class Harness:
     # Reads the harness counters.
     def stats(self) -> HarnessStats:
         self._send(b"S")
+        self._flush()
         op = self._read(1)
         if op != b"S":
             raise HarnessDied(f"emulator harness protocol error: expected stats, got {op!r}")
@@ -159,6 +197,7 @@ class Harness:
     # Reads EEPROM bytes.
     def eeprom_read(self, addr: int, n: int) -> bytes:
         self._send(b"R" + struct.pack("<HH", addr, n))
+        self._flush()
         if self._read(1) != b"R":
             raise HarnessDied("emulator harness protocol error: expected EEPROM data")
         (count,) = struct.unpack("<H", self._read(2))
@@ -168,16 +207,16 @@ class Harness:
     def close(self) -> None:
         if self.proc.poll() is None:
             try:
-                self._in.write(b"Q")
-                self._in.flush()
-            except (BrokenPipeError, OSError, ValueError):
+                self._send(b"Q")
+                self._flush()
+            except SoftgripError:
                 pass
             try:
                 self.proc.wait(timeout=2)
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
-        for f in (self._in, self._out, self._err):
+        for f in (self.proc.stdin, self.proc.stdout, self._err):
             try:
                 f.close()
             except OSError:

@@ -32,15 +32,20 @@
 
 #include "lockstep.h"
 
-/* ATmega2560 data-space addresses (from avr/iom2560.h). */
-enum {
-	A_PINA = 0x20, A_DDRA = 0x21, A_PORTA = 0x22,
-	A_PINB = 0x23, A_DDRB = 0x24, A_PORTB = 0x25,
-	A_DDRC = 0x27, A_PORTC = 0x28,
-	A_GPIOR0 = 0x3E, A_MCUSR = 0x54,
-	A_TCCR2A = 0xB0, A_TCCR2B = 0xB1, A_OCR2A = 0xB3,
-	A_UCSR0A = 0xC0, A_UCSR0B = 0xC1, A_UCSR0C = 0xC2, A_UBRR0L = 0xC4, A_UBRR0H = 0xC5,
-};
+/* Register addresses and the pin map come from the firmware's own headers: avr-libc's ATmega2560 register file
+ * with its SFR macros turned into data-space addresses (included after simavr's headers, whose identifiers its
+ * macros would otherwise rename), then board_mega2560.h, the only place the firmware names pins. */
+#define _AVR_IO_H_ 1
+#define _SFR_IO8(a) ((a) + 0x20)
+#define _SFR_IO16(a) ((a) + 0x20)
+#define _SFR_MEM8(a) (a)
+#define _SFR_MEM16(a) (a)
+#define _SFR_MEM32(a) (a)
+#include <avr/iom2560.h>
+#include "avr/board_mega2560.h"
+
+#define PORT_OF(ddr) ((ddr) + 1)                          /* PORTx follows DDRx in the AVR's register map */
+#define PORT_LETTER(pin) ((char)('A' + ((pin) - PINA) / 3))  /* PINx, DDRx, PORTx per port, A..G in order */
 #define BOOT_BASE 0x3E000u   /* BOOTSZ = 00: 4096-word boot section, where BOOTRST points */
 #define DEFAULT_CYCLES_PER_BYTE 640u  /* 10 bits at 250000 Bd */
 
@@ -140,25 +145,25 @@ static void arm_rx(void) {
 
 // Pump duty (0..65535) from Timer2's compare-output mode, waveform mode and OCR2A, or the plain pin level.
 static int pump_duty(const uint8_t *d) {
-	if (!(d[A_DDRB] & (1 << 4))) return 0;
-	int com = (d[A_TCCR2A] >> 6) & 3;
-	int wgm = (d[A_TCCR2A] & 3) | ((d[A_TCCR2B] >> 1) & 4);
-	int running = (d[A_TCCR2B] & 7) != 0;
+	if (!(d[SG_PUMP_DDR] & (1 << SG_PUMP_BIT))) return 0;
+	int com = (d[TCCR2A] >> COM2A0) & 3;
+	int wgm = (d[TCCR2A] & 3) | ((d[TCCR2B] >> (WGM22 - 2)) & 4);
+	int running = (d[TCCR2B] & 7) != 0;
 	if (running && (com == 2 || com == 3) && (wgm == 1 || wgm == 3)) {
-		uint32_t ocr = d[A_OCR2A];
+		uint32_t ocr = d[OCR2A];
 		uint32_t on = (wgm == 3) ? ((ocr + 1) * 65535u) / 256u : (ocr * 65535u) / 255u;
 		return com == 2 ? (int)on : (int)(65535u - on);
 	}
-	return (d[A_PORTB] & (1 << 4)) ? 65535 : 0;
+	return (d[PORT_OF(SG_PUMP_DDR)] & (1 << SG_PUMP_BIT)) ? 65535 : 0;
 }
 
 // Samples valves, exhaust, LED, pump and the tick marker after an instruction; emits changes.
 static void sample_outputs(void) {
 	const uint8_t *d = avr->data;
-	int a = d[A_PORTA] & d[A_DDRA];
-	int c = d[A_PORTC] & d[A_DDRC];
-	int led = (d[A_PORTB] & d[A_DDRB]) >> 7 & 1;
-	int mark = d[A_GPIOR0] != 0;
+	int a = d[SG_VALVE_PORT] & d[SG_VALVE_DDR];
+	int c = d[SG_EXHAUST_PORT] & d[SG_EXHAUST_DDR];
+	int led = (d[SG_LED_PORT] & d[SG_LED_DDR]) >> SG_LED_BIT & 1;
+	int mark = d[SG_TICK_MARK] != 0;
 	if (mark != in_tick) {
 		uint64_t t = now();
 		if (mark) tick_start = t;
@@ -172,7 +177,7 @@ static void sample_outputs(void) {
 	if (a != last_a) { flush_tx(); put8('P'); put_le(now(), 8); put8('A'); put8((uint8_t)a); last_a = a; }
 	if (c != last_c) { flush_tx(); put8('P'); put_le(now(), 8); put8('C'); put8((uint8_t)c); last_c = c; }
 	if (led != last_led) { flush_tx(); put8('P'); put_le(now(), 8); put8('B'); put8((uint8_t)(led << 7)); last_led = led; }
-	if (d[A_TCCR2A] | d[A_PORTB] | last_pump) {  /* cheap pre-check: nothing to do while all of it is zero */
+	if (d[TCCR2A] | d[PORT_OF(SG_PUMP_DDR)] | last_pump) {  /* cheap pre-check: nothing to do while all of it is zero */
 		int p = pump_duty(d);
 		if (p != last_pump) { flush_tx(); put8('M'); put_le(now(), 8); put_le((uint64_t)p, 2); last_pump = p; }
 	}
@@ -180,12 +185,12 @@ static void sample_outputs(void) {
 
 // Cycles per UART0 character from UBRR0, U2X0 and the frame format (start + data + parity + stop bits).
 static uint32_t uart_frame_cycles(const uint8_t *d) {
-	uint32_t ubrr = ((uint32_t)(d[A_UBRR0H] & 0x0F) << 8) | d[A_UBRR0L];
-	uint32_t per_bit = ((d[A_UCSR0A] & 0x02) ? 8u : 16u) * (ubrr + 1);
-	uint32_t data = 5 + ((d[A_UCSR0C] >> 1) & 3) + ((d[A_UCSR0B] & 0x04) ? 4 : 0);
+	uint32_t ubrr = ((uint32_t)(d[UBRR0H] & 0x0F) << 8) | d[UBRR0L];
+	uint32_t per_bit = ((d[UCSR0A] & (1 << U2X0)) ? 8u : 16u) * (ubrr + 1);
+	uint32_t data = 5 + ((d[UCSR0C] >> UCSZ00) & 3) + ((d[UCSR0B] & (1 << UCSZ02)) ? 4 : 0);
 	if (data > 9) data = 9;
-	uint32_t parity = (d[A_UCSR0C] & 0x20) ? 1 : 0;
-	uint32_t stop = (d[A_UCSR0C] & 0x08) ? 2 : 1;
+	uint32_t parity = (d[UCSR0C] & (1 << UPM01)) ? 1 : 0;
+	uint32_t stop = (d[UCSR0C] & (1 << USBS0)) ? 2 : 1;
 	return per_bit * (1 + data + parity + stop);
 }
 
@@ -194,7 +199,7 @@ static void fix_uart_timing(void) {
 	static uint8_t sig[5] = { 0xFF, 0xFF, 0xFF, 0xFF, 0xFF };
 	static uint32_t want;
 	const uint8_t *d = avr->data;
-	uint8_t now_sig[5] = { d[A_UBRR0L], d[A_UBRR0H], d[A_UCSR0A] & 0x02, d[A_UCSR0B] & 0x04, d[A_UCSR0C] };
+	uint8_t now_sig[5] = { d[UBRR0L], d[UBRR0H], d[UCSR0A] & (1 << U2X0), d[UCSR0B] & (1 << UCSZ02), d[UCSR0C] };
 	if (memcmp(sig, now_sig, sizeof sig)) { memcpy(sig, now_sig, sizeof sig); want = uart_frame_cycles(d); }
 	if (uart0->cycles_per_byte != want) uart0->cycles_per_byte = want;
 }
@@ -203,14 +208,15 @@ static void fix_uart_timing(void) {
 static void on_io_write(struct avr_irq_t *irq, uint32_t value, void *param) {
 	(void)irq; (void)value;
 	uintptr_t addr = (uintptr_t)param;
-	if (addr >= A_UCSR0A && addr <= A_UBRR0H) fix_uart_timing();
+	if (addr >= UCSR0A && addr <= UBRR0H) fix_uart_timing();
 	else sample_outputs();
 }
 
 // Hooks the registers whose writes change an output, the tick marker or the UART timing.
 static void watch_registers(void) {
-	static const uint16_t regs[] = { A_DDRA, A_PORTA, A_DDRB, A_PORTB, A_DDRC, A_PORTC, A_GPIOR0,
-		A_TCCR2A, A_TCCR2B, A_OCR2A, A_UCSR0A, A_UCSR0B, A_UCSR0C, A_UBRR0L, A_UBRR0H };
+	static const uint16_t regs[] = { SG_VALVE_DDR, SG_VALVE_PORT, SG_EXHAUST_DDR, SG_EXHAUST_PORT, SG_PUMP_DDR,
+		PORT_OF(SG_PUMP_DDR), SG_LED_DDR, SG_LED_PORT, SG_TICK_MARK, TCCR2A, TCCR2B, OCR2A, UCSR0A, UCSR0B, UCSR0C,
+		UBRR0L, UBRR0H };
 	for (unsigned i = 0; i < sizeof regs / sizeof regs[0]; i++)
 		avr_irq_register_notify(avr_iomem_getirq(avr, regs[i], NULL, AVR_IOMEM_IRQ_ALL), on_io_write,
 			(void *)(uintptr_t)regs[i]);
@@ -222,12 +228,12 @@ static void track_cycles(void) {
 	last_raw = avr->cycle;
 }
 
-// Applies the external wiring: e-stop pull-up/press on PE4.
+// Applies the external wiring: the e-stop input (SG_ESTOP_*), pulled up or pressed.
 static void apply_inputs(void) {
-	avr_irq_t *pe4 = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('E'), 4);
+	avr_irq_t *pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(PORT_LETTER(SG_ESTOP_PIN)), SG_ESTOP_BIT);
 	/* a reset clears PINE but not the IRQ's cached value, and an unchanged value is filtered: re-assert it */
-	avr_raise_irq(pe4, !estop_level);
-	avr_raise_irq(pe4, estop_level);
+	avr_raise_irq(pin, !estop_level);
+	avr_raise_irq(pin, estop_level);
 }
 
 // Clears simavr's default UART flags (stdio printing, poll-sleep) so binary traffic flows.
@@ -269,7 +275,7 @@ static void reset_mcu(uint8_t mcusr) {
 	avr_reset(avr);
 	cycle_base = before - avr->cycle;
 	last_raw = avr->cycle;
-	avr->data[A_MCUSR] = mcusr;
+	avr->data[MCUSR] = mcusr;
 	stopped = 0;
 	in_tick = 0;
 	rx_head = rx_tail = 0;   /* bytes in flight are lost across a reset */
@@ -390,7 +396,7 @@ int main(int argc, char **argv) {
 	uart_in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
 	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), on_uart_out, NULL);
 	adc_irqs = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, 0);
-	avr->data[A_MCUSR] = 1;   /* power-on reset */
+	avr->data[MCUSR] = 1 << PORF;   /* power-on reset */
 	clear_uart_flags();
 	apply_inputs();
 	watch_registers();

@@ -51,6 +51,7 @@ class Identity:
     trajectory_points: int
     reset_cause: int
     baud: int
+    settings_generation: int = 0   # settings image loaded: EEPROM slot generation % 2; 0 = none valid (defaults)
 
     # Names of the MCUSR bits set in reset_cause.
     def reset_causes(self) -> list[str]:
@@ -167,7 +168,8 @@ class Device:
             firmware_version=f"{reply['fw_major']}.{reply['fw_minor']}.{reply['fw_patch']}",
             git_hash=reply["git_hash"], schema_hash=reply["schema_hash"], channels=reply["channels"],
             rx_buffer=reply["rx_buffer"], tx_buffer=reply["tx_buffer"],
-            trajectory_points=reply["trajectory_points"], reset_cause=reply["reset_cause"], baud=reply["baud"])
+            trajectory_points=reply["trajectory_points"], reset_cause=reply["reset_cause"], baud=reply["baud"],
+            settings_generation=reply["settings_generation"])
 
     def __enter__(self) -> "Device":
         return self

@@ -29,7 +29,8 @@ GROUPS = {
                "estop_command_latches", "sensor_fault_vents_channel", "setpoint_clip"],
     "refusal": ["latched_refusal_changes_nothing", "out_of_range_refusal_changes_nothing"],
     "settings": ["settings_layout_matches_schema", "settings_defaults_on_blank_eeprom", "settings_save_load_crc",
-                 "settings_corruption_defaults", "settings_busy_while_saving_and_reset"],
+                 "settings_corruption_defaults", "settings_two_slots_newest_valid_wins",
+                 "settings_busy_while_saving_and_reset"],
     "telemetry": ["telemetry_rate_and_content", "telemetry_wire_size", "telemetry_never_blocks",
                   "telemetry_lossless_500hz"],
 }

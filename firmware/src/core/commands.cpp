@@ -257,6 +257,7 @@ void send_identify() {
   m.trajectory_points = trajectory::POINTS;
   m.reset_cause = app::reset_cause();
   m.baud = cfg::BAUD;
+  m.settings_generation = settings::image_generation();
   uint8_t out[IDENTIFY_LEN];
   link::send(MSG_IDENTIFY, out, encode(m, out));
 }

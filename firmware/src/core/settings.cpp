@@ -14,10 +14,13 @@ using proto::SETTING_COUNT;
 static float values[MAX_SLOTS];
 static uint8_t n_slots;
 
-static constexpr uint8_t HEADER = 4;
+static constexpr uint8_t HEADER = 6;  // magic, version, count, channels, generation (u16 LE)
+static uint16_t generation;           // of the image in use: 0 = none valid (defaults)
 static bool save_active;
-static uint16_t save_pos;
+static uint16_t save_pos;             // step of the save (see save_target)
 static uint16_t save_crc;
+static uint16_t save_base;            // EEPROM address of the slot being written
+static uint16_t save_generation;
 static uint8_t last_write_tick;  // low byte of the tick of the last EEPROM write (spacing is a few ticks)
 static bool wrote_once;
 static uint16_t retry_pos;
@@ -40,8 +43,12 @@ void init() {
   }
   save_active = false;
   wrote_once = false;
+  generation = 0;
   load_defaults();
 }
+
+// Generation of the settings image in use (slot = generation % 2; 0 = none valid, defaults).
+uint16_t image_generation() { return generation; }
 
 // Number of RAM slots in use.
 uint8_t slots() { return n_slots; }
@@ -94,13 +101,21 @@ uint8_t set(uint8_t id, uint8_t ch, float value) {
 // Size of the EEPROM image in bytes.
 uint16_t image_size() { return (uint16_t)(HEADER + 4u * n_slots + 2u); }
 
-// Byte k of the header + values part of the image.
-static uint8_t image_byte(uint16_t k) {
+// EEPROM address of slot k (0 or 1).
+static uint16_t slot_base(uint8_t k) { return (uint16_t)(EEPROM_BASE + k * SLOT_BYTES); }
+
+// True when generation a is newer than b (serial-number order: wraps at 65536).
+static bool newer(uint16_t a, uint16_t b) { return (int16_t)(a - b) > 0; }
+
+// Byte k of the header + values part of the image of generation gen.
+static uint8_t image_byte(uint16_t k, uint16_t gen) {
   switch (k) {
-    case 0: return proto::SETTINGS_VERSION;
-    case 1: return SETTING_COUNT;
-    case 2: return cfg::CHANNELS;
-    case 3: return IMAGE_MAGIC;
+    case 0: return IMAGE_MAGIC;
+    case 1: return proto::SETTINGS_VERSION;
+    case 2: return SETTING_COUNT;
+    case 3: return cfg::CHANNELS;
+    case 4: return (uint8_t)gen;
+    case 5: return (uint8_t)(gen >> 8);
     default: {
       uint8_t b[4];
       memcpy(b, &values[(k - HEADER) / 4], 4);
@@ -109,44 +124,80 @@ static uint8_t image_byte(uint16_t k) {
   }
 }
 
-// Reads the EEPROM image; on any defect loads defaults and returns false.
-bool load() {
+// Checks slot k: header, generation whose parity is the slot's, CRC, every value in range. Returns its
+// generation, 0 when it is not a valid image.
+static uint16_t slot_generation(uint8_t k) {
+  uint16_t at = slot_base(k);
   uint8_t head[HEADER];
-  platform::storage_read(EEPROM_BASE, head, HEADER);
-  if (head[0] != proto::SETTINGS_VERSION || head[1] != SETTING_COUNT || head[2] != cfg::CHANNELS ||
-      head[3] != IMAGE_MAGIC) {
+  platform::storage_read(at, head, HEADER);
+  uint16_t gen = (uint16_t)(head[4] | (head[5] << 8));
+  if (head[0] != IMAGE_MAGIC || head[1] != proto::SETTINGS_VERSION || head[2] != SETTING_COUNT ||
+      head[3] != cfg::CHANNELS || gen == 0 || (gen & 1) != k)
+    return 0;
+  uint16_t body = (uint16_t)(HEADER + 4u * n_slots);
+  uint16_t crc = crc16::compute(head, HEADER);
+  for (uint16_t i = HEADER; i < body; i = (uint16_t)(i + 4)) {
+    uint8_t b[4];
+    platform::storage_read((uint16_t)(at + i), b, 4);
+    crc = crc16::compute(b, 4, crc);
+  }
+  uint8_t c[2];
+  platform::storage_read((uint16_t)(at + body), c, 2);
+  if (crc != (uint16_t)(c[0] | (c[1] << 8))) return 0;
+  for (uint8_t id = 0; id < SETTING_COUNT; ++id) {
+    uint8_t n = is_per_channel(id) ? cfg::CHANNELS : 1;
+    for (uint8_t ch = 0; ch < n; ++ch) {
+      float v;
+      platform::storage_read((uint16_t)(at + HEADER + 4u * (base(id) + ch)), (uint8_t*)&v, 4);
+      if (!in_range(id, v)) return 0;
+    }
+  }
+  return gen;
+}
+
+// Loads the newest valid of the two EEPROM slots; with neither valid loads defaults and returns false.
+bool load() {
+  uint16_t g0 = n_slots ? slot_generation(0) : 0, g1 = n_slots ? slot_generation(1) : 0;
+  if (!g0 && !g1) {
+    generation = 0;
     load_defaults();
     return false;
   }
-  uint16_t crc = crc16::compute(head, HEADER);
-  for (uint8_t s = 0; s < n_slots; ++s) {
-    uint8_t b[4];
-    platform::storage_read((uint16_t)(EEPROM_BASE + HEADER + 4u * s), b, 4);
-    crc = crc16::compute(b, 4, crc);
-    memcpy(&values[s], b, 4);
-  }
-  uint8_t c[2];
-  platform::storage_read((uint16_t)(EEPROM_BASE + HEADER + 4u * n_slots), c, 2);
-  bool ok = crc == (uint16_t)(c[0] | (c[1] << 8));
-  for (uint8_t id = 0; ok && id < SETTING_COUNT; ++id) {
-    uint8_t n = is_per_channel(id) ? cfg::CHANNELS : 1;
-    for (uint8_t k = 0; k < n; ++k) ok = ok && in_range(id, values[base(id) + k]);
-  }
-  if (!ok) load_defaults();
-  return ok;
+  uint8_t k = (!g0 || (g1 && newer(g1, g0))) ? 1 : 0;
+  generation = k ? g1 : g0;
+  for (uint8_t s = 0; s < n_slots; ++s)
+    platform::storage_read((uint16_t)(slot_base(k) + HEADER + 4u * s), (uint8_t*)&values[s], 4);
+  return true;
 }
 
 // True while an EEPROM save is in progress.
 bool saving() { return save_active; }
 
-// Starts writing the image.
+// True when the slot in use already holds every RAM value (a save would only renumber it).
+static bool unchanged() {
+  uint16_t at = (uint16_t)(slot_base((uint8_t)(generation & 1)) + HEADER);
+  for (uint8_t s = 0; s < n_slots; ++s) {
+    uint8_t b[4];
+    platform::storage_read((uint16_t)(at + 4u * s), b, 4);
+    if (memcmp(b, &values[s], 4) != 0) return false;
+  }
+  return true;
+}
+
+// Starts writing the next generation into the slot not holding the image in use (the power may fail at any
+// byte: that slot is invalid until its last write, and the other one still holds the previous image). With
+// nothing changed the slot in use is only read back.
 uint8_t save_begin() {
   if (save_active) return proto::Status::BUSY;
+  bool same = generation != 0 && unchanged();
+  save_generation = same ? generation : (uint16_t)(generation + 1);
+  if (save_generation == 0) save_generation = 2;  // 0 means "none"; keep the parity of slot 0
+  save_base = slot_base((uint8_t)(save_generation & 1));
   uint16_t body = (uint16_t)(HEADER + 4u * n_slots);
   uint16_t crc = crc16::INIT;
-  for (uint16_t k = 0; k < body; ++k) crc = crc16::update(crc, image_byte(k));
+  for (uint16_t k = 0; k < body; ++k) crc = crc16::update(crc, image_byte(k, save_generation));
   save_crc = crc;
-  save_pos = 0;
+  save_pos = same ? (uint16_t)(image_size() + 1) : 0;  // nothing changed: only the read-back check
   retry_pos = 0xFFFF;
   retries = 0;
   save_active = true;
@@ -158,7 +209,24 @@ static uint8_t save_byte(uint16_t k) {
   uint16_t body = (uint16_t)(HEADER + 4u * n_slots);
   if (k == body) return (uint8_t)save_crc;
   if (k == body + 1) return (uint8_t)(save_crc >> 8);
-  return image_byte(k);
+  return image_byte(k, save_generation);
+}
+
+// Step `step` of a save: the image offset it writes and the value it wants there. Step 0 clears the magic
+// (offset 0) so the slot reads as invalid from the first write on; steps 1 .. size-1 write the rest of the image
+// in order; the last step writes the magic, which makes the slot valid only once everything else is in place.
+static uint16_t save_target(uint16_t step, uint8_t* want) {
+  uint16_t total = image_size();
+  if (step == 0) {
+    *want = IMAGE_MAGIC ^ 0xFF;
+    return 0;
+  }
+  if (step == total) {
+    *want = IMAGE_MAGIC;
+    return 0;
+  }
+  *want = save_byte(step);
+  return step;
 }
 
 // Advances the save by at most one written byte; true once when finished.
@@ -166,11 +234,12 @@ bool save_step(uint32_t now_ticks, uint8_t* status) {
   if (!save_active) return false;
   uint16_t total = image_size();
   // Skip bytes that already hold the right value (reads are fast); write at most one, spaced WRITE_SPACING ticks.
-  while (save_pos < total) {
-    uint8_t want = save_byte(save_pos);
+  while (save_pos <= total) {
+    uint8_t want;
+    uint16_t at = (uint16_t)(save_base + save_target(save_pos, &want));
     uint8_t have;
-    platform::storage_read((uint16_t)(EEPROM_BASE + save_pos), &have, 1);
-    if (have == want) {
+    platform::storage_read(at, &have, 1);
+    if (have == want || (save_pos == 0 && have != IMAGE_MAGIC)) {  // step 0: anything but the magic will do
       ++save_pos;
       continue;
     }
@@ -182,19 +251,20 @@ bool save_step(uint32_t now_ticks, uint8_t* status) {
     }
     retries = retry_pos == save_pos ? (uint8_t)(retries + 1) : 1;
     retry_pos = save_pos;
-    platform::storage_write((uint16_t)(EEPROM_BASE + save_pos), &want, 1);
+    platform::storage_write(at, &want, 1);
     last_write_tick = (uint8_t)now_ticks;
     wrote_once = true;
     return false;  // checked again on the next pass; a byte that does not stick is caught by the retry limit
   }
   save_active = false;
-  // Verify the whole image by reading it back.
+  // Verify the whole image by reading it back; only then is the new generation the one in use.
   *status = proto::Status::OK;
   for (uint16_t k = 0; k < total; ++k) {
     uint8_t have;
-    platform::storage_read((uint16_t)(EEPROM_BASE + k), &have, 1);
+    platform::storage_read((uint16_t)(save_base + k), &have, 1);
     if (have != save_byte(k)) *status = proto::Status::EEPROM_ERROR;
   }
+  if (*status == proto::Status::OK) generation = save_generation;
   return true;
 }
 

@@ -1,5 +1,6 @@
 // Persistent settings: RAM copy of every value, range-checked writes, defaults from the generated flash table,
-// and an EEPROM image [version][count][channels][magic][values f32...][crc16 LE] written a byte at a time.
+// and two EEPROM slots, each an image [magic][version][count][channels][generation u16][values f32...][crc16 LE]
+// written a byte at a time. A save writes the next generation into the other slot; boot loads the newest valid.
 #pragma once
 #include <stdint.h>
 
@@ -8,8 +9,9 @@
 
 namespace settings {
 
-constexpr uint8_t IMAGE_MAGIC = 0x5A;
+constexpr uint8_t IMAGE_MAGIC = 0xA5;
 constexpr uint16_t EEPROM_BASE = 0;
+constexpr uint16_t SLOT_BYTES = 1024;  // slot k starts at EEPROM_BASE + k * SLOT_BYTES
 // Ticks between two EEPROM byte writes (an ATmega2560 EEPROM write takes 3.4 ms; waiting 4 ms never blocks).
 constexpr uint8_t WRITE_SPACING = 4;
 
@@ -22,8 +24,12 @@ uint8_t slots();
 
 // Fills the slot map and loads the defaults (no storage access).
 void init();
-// Reads the EEPROM image; on a bad version, size, CRC or out-of-range value loads defaults and returns false.
+// Loads the newest valid slot (magic, version, size, generation parity, CRC, every value in range); with
+// neither valid loads defaults and returns false.
 bool load();
+// Generation of the image in use: from the slot loaded at boot, advanced by each verified save; the slot is
+// generation % 2; 0 = no valid image (defaults).
+uint16_t image_generation();
 // Loads every default from the flash table into RAM.
 void load_defaults();
 // Value of setting id for channel ch (ch ignored for global settings). No checks: callers pass valid ids.
@@ -38,7 +44,8 @@ bool saving();
 uint8_t save_begin();
 // Advances the save by at most one written byte; returns true once when the save finished (result in *status).
 bool save_step(uint32_t now_ticks, uint8_t* status);
-// Size of the EEPROM image in bytes.
+// Size of one slot's image in bytes.
 uint16_t image_size();
+static_assert(4u * MAX_SLOTS + 8u <= SLOT_BYTES, "a settings image must fit its EEPROM slot");
 
 }  // namespace settings

@@ -11,7 +11,7 @@ void sg_flash_read(void* dst, const void* src, uint8_t n);
 
 namespace proto {
 
-constexpr uint32_t SCHEMA_HASH = 0xC2EB431BUL;
+constexpr uint32_t SCHEMA_HASH = 0x907157B3UL;
 constexpr uint8_t PROTOCOL_VERSION = 1;
 constexpr uint8_t MAX_CHANNELS = 8;
 constexpr uint8_t MAX_PAYLOAD = 64;
@@ -518,7 +518,7 @@ inline bool decode(const uint8_t* in, uint8_t len, AckMsg& m) {
 
 // Who the firmware is.
 constexpr uint8_t MSG_IDENTIFY = 0x81;
-constexpr uint8_t IDENTIFY_LEN = 23;
+constexpr uint8_t IDENTIFY_LEN = 25;
 struct IdentifyMsg {
   uint8_t protocol_version;
   uint8_t fw_major;
@@ -532,6 +532,7 @@ struct IdentifyMsg {
   uint8_t trajectory_points;
   uint8_t reset_cause;
   uint32_t baud;  // Bd x 1
+  uint16_t settings_generation;
 };
 // Writes IDENTIFY into out; returns the payload length.
 inline uint8_t encode(const IdentifyMsg& m, uint8_t* out) {
@@ -548,11 +549,12 @@ inline uint8_t encode(const IdentifyMsg& m, uint8_t* out) {
   put_u8(p, m.trajectory_points);
   put_u8(p, m.reset_cause);
   put_u32(p, m.baud);
+  put_u16(p, m.settings_generation);
   return (uint8_t)(p - out);
 }
 // Reads IDENTIFY from a payload; false when the length is wrong.
 inline bool decode(const uint8_t* in, uint8_t len, IdentifyMsg& m) {
-  if (len != 23) return false;
+  if (len != 25) return false;
   const uint8_t* p = in;
   m.protocol_version = get_u8(p);
   m.fw_major = get_u8(p);
@@ -566,6 +568,7 @@ inline bool decode(const uint8_t* in, uint8_t len, IdentifyMsg& m) {
   m.trajectory_points = get_u8(p);
   m.reset_cause = get_u8(p);
   m.baud = get_u32(p);
+  m.settings_generation = get_u16(p);
   return true;
 }
 

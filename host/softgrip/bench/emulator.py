@@ -25,7 +25,16 @@ def _telemetry(emu, dev, seconds: float) -> tuple[float, int]:
     return (len(frames) - 1) / span, dev.gaps - gaps0
 
 
+# CPU seconds a process has used (user + system), from /proc.
+def _cpu_seconds(pid: int) -> float:
+    import os
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 # Tick cost, load, speed and telemetry of one backend under load: four channels in PID, telemetry at 500/s.
+# "speed" is emulated s per wall s; "one_core" is emulated s per CPU s of the whole emulation (this process:
+# lockstep driver, plant and client; plus the harness process), the speed it would reach alone on one core.
 def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
     from ..client import Device
     from ..emulator import Emulator
@@ -33,29 +42,41 @@ def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
         with Device.open(emu.port, timeout=30) as dev:
             dev.clear_faults()
             dev.set_pressure("all", 30e3)
-            s0, w0 = emu.stats(), time.monotonic()
+            pid = emu.harness.proc.pid
+            s0, w0, c0, h0 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
             rate, lost = _telemetry(emu, dev, seconds)
-            s1, w1 = emu.stats(), time.monotonic()
+            s1, w1, c1, h1 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
             tx_dropped = dev.status().counters["tx_dropped"]
     ticks = s1.ticks - s0.ticks
     mean = (s1.tick_mean_cycles * s1.ticks - s0.tick_mean_cycles * s0.ticks) / ticks if ticks else 0.0
-    return {"speed": (s1.emulated_s - s0.emulated_s) / (w1 - w0), "tick_mean": mean, "tick_max": s1.tick_max_cycles,
-            "rate": rate, "lost": lost + tx_dropped}
+    emulated = s1.emulated_s - s0.emulated_s
+    return {"speed": emulated / (w1 - w0), "one_core": emulated / ((c1 - c0) + (h1 - h0)),
+            "harness_ms": 1e3 * (h1 - h0) / emulated, "python_ms": 1e3 * (c1 - c0) / emulated,
+            "tick_mean": mean, "tick_max": s1.tick_max_cycles, "rate": rate, "lost": lost + tx_dropped}
 
 
-# simavr alone on the firmware, no plant, no pty, no host: the speed ceiling of the avr backend.
-def _raw_simavr_speed(seconds: float = 2.0) -> float:
+# simavr alone on the firmware, no plant, no pty, no host: the speed ceiling of the avr backend, emulated s per
+# CPU s of the harness. `loaded`: the same work as the lockstep run (four channels in PID at 30 kPa on steady
+# 0.9 V sensor inputs, telemetry at 500/s), the commands written straight into the harness's UART queue.
+def _raw_simavr_speed(seconds: float = 2.0, loaded: bool = False) -> float:
+    from .. import protocol as P
     from ..emulator.backends import harness_command
-    from ..emulator.lockstep import Harness
+    from ..emulator.lockstep import F_CPU, Harness
     h = Harness(harness_command("avr"))
     try:
         h.set_vref(5.0)
-        for i in range(4):
-            h.set_analog(i, 0.2)
-        t0 = time.perf_counter()
+        h.set_analogs([(i, 0.9 if loaded else 0.2) for i in range(4)])
+        h.advance(F_CPU // 10)
+        if loaded:
+            frames = [("CLEAR_FAULTS", {}), ("SET_PRESSURE", {"channel": P.CHANNEL_ALL, "pressure": 30000}),
+                      ("SET_TELEMETRY", {"rate": 500})]
+            for seq, (name, values) in enumerate(frames, 1):
+                h.uart_in(P.encode_frame(seq, P.MESSAGES[name].id, P.encode_payload(name, **values)))
+            h.advance(F_CPU // 10)
+        c0 = _cpu_seconds(h.proc.pid)
         for _ in range(int(seconds * 100)):
-            h.advance(160000)
-        return seconds / (time.perf_counter() - t0)
+            h.advance(F_CPU // 100)
+        return seconds / (_cpu_seconds(h.proc.pid) - c0)
     finally:
         h.close()
 
@@ -83,7 +104,8 @@ def run() -> list[Figure]:
     native = _loaded_run("native", 30.0, 5000.0)
     if simavr_available():
         avr = _loaded_run("avr", 5.0, 1000.0)
-        raw = _raw_simavr_speed()
+        raw_idle = _raw_simavr_speed()
+        raw = _raw_simavr_speed(loaded=True)
         figs += [
             Figure("control tick, mean (simavr, GPIOR0)", round(avr["tick_mean"]), "cycles", f"<= {TICK_BUDGET}",
                    avr["tick_mean"] <= TICK_BUDGET, note="4 channels PID, telemetry 500/s"),
@@ -92,14 +114,21 @@ def run() -> list[Figure]:
                    note=f"{100 * avr['tick_max'] / TICK_PERIOD:.1f} % of the 16000-cycle tick (budget 25 %)"),
             Figure("CPU load in the control tick", round(100 * avr["tick_mean"] / TICK_PERIOD, 1), "%", "<= 25",
                    avr["tick_mean"] <= TICK_BUDGET),
-            Figure("emulation speed, avr backend", round(avr["speed"], 2), "x real time", ">= 1", avr["speed"] >= 1,
-                   baseline=f"simavr alone {raw:.2f}x", note="firmware + plant + pty + client"),
+            Figure("raw simavr ceiling, same load", round(raw, 2), "x real time", "reference", None,
+                   baseline=f"idle firmware {raw_idle:.2f}x",
+                   note="harness alone, emulated s per CPU s: 4 channels PID, telemetry 500/s, no plant, no pty"),
+            Figure("emulation speed, avr backend, one core", round(avr["one_core"], 2), "x real time", ">= 3",
+                   avr["one_core"] >= 3, baseline=f"raw simavr {raw:.2f}x ({avr['one_core'] / raw:.0%} of it)",
+                   note=f"emulated s per CPU s; per emulated s: harness {avr['harness_ms']:.0f} ms, "
+                        f"driver + plant + client {avr['python_ms']:.0f} ms; wall {avr['speed']:.2f}x (shared machine)"),
             Figure("lossless telemetry, avr backend", round(avr["rate"], 1), "frames/s", ">= 500, 0 lost",
                    avr["rate"] >= 499.5 and avr["lost"] == 0, note=f"{avr['lost']} lost in 5 emulated s"),
         ]
     figs += [
-        Figure("emulation speed, native backend", round(native["speed"], 2), "x real time", ">= 1",
-               native["speed"] >= 1, note="core on the host, 5 ms lockstep steps"),
+        Figure("emulation speed, native backend, one core", round(native["one_core"], 2), "x real time", ">= 50",
+               native["one_core"] >= 50,
+               note=f"core on the host, 5 ms lockstep steps; per emulated s: harness {native['harness_ms']:.0f} ms, "
+                    f"driver + plant + client {native['python_ms']:.0f} ms; wall {native['speed']:.2f}x"),
         Figure("lossless telemetry, native backend", round(native["rate"], 1), "frames/s", ">= 500, 0 lost",
                native["rate"] >= 499.5 and native["lost"] == 0, note=f"{native['lost']} lost in 30 emulated s"),
     ]

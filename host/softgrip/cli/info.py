@@ -27,6 +27,8 @@ def run(args) -> int:
           f"{ident.trajectory_points} trajectory points per channel")
     print(f"reset      {', '.join(ident.reset_causes()) or 'unknown'}; up {status.uptime:.1f} s; "
           f"worst control tick {status.tick_max} cycles")
+    gen = ident.settings_generation
+    print(f"stored     {f'settings generation {gen} (EEPROM slot {gen % 2})' if gen else 'no valid settings image: defaults'}")
     print(f"faults     {', '.join(status.fault_names()) or 'none'}")
     for i, bits in enumerate(status.channel_faults, 1):
         if bits:

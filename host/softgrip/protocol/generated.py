@@ -3,7 +3,7 @@ from enum import IntEnum
 
 from .schema_types import Field, MessageSpec, SettingSpec
 
-SCHEMA_HASH = 0xC2EB431B
+SCHEMA_HASH = 0x907157B3
 PROTOCOL_VERSION = 1
 MAX_CHANNELS = 8
 MAX_PAYLOAD = 64
@@ -88,7 +88,7 @@ MESSAGES = {
     'RESET_SETTINGS': MessageSpec('RESET_SETTINGS', 0x23, (), (), 'Load the defaults (from flash) into RAM; SAVE_SETTINGS persists them.'),
     'GET_STATUS': MessageSpec('GET_STATUS', 0x24, (), (), 'Ask for STATUS (faults and counters).'),
     'ACK': MessageSpec('ACK', 0x80, (Field('ack_seq', 'u8', 1.0, ''), Field('ack_id', 'u8', 1.0, ''), Field('status', 'u8', 1.0, ''), ), (), "Answer to every command: the command's seq and id and a Status code."),
-    'IDENTIFY': MessageSpec('IDENTIFY', 0x81, (Field('protocol_version', 'u8', 1.0, ''), Field('fw_major', 'u8', 1.0, ''), Field('fw_minor', 'u8', 1.0, ''), Field('fw_patch', 'u8', 1.0, ''), Field('git_hash', 'u32', 1.0, ''), Field('schema_hash', 'u32', 1.0, ''), Field('channels', 'u8', 1.0, ''), Field('rx_buffer', 'u16', 1.0, 'B'), Field('tx_buffer', 'u16', 1.0, 'B'), Field('trajectory_points', 'u8', 1.0, ''), Field('reset_cause', 'u8', 1.0, ''), Field('baud', 'u32', 1.0, 'Bd'), ), (), 'Who the firmware is.'),
+    'IDENTIFY': MessageSpec('IDENTIFY', 0x81, (Field('protocol_version', 'u8', 1.0, ''), Field('fw_major', 'u8', 1.0, ''), Field('fw_minor', 'u8', 1.0, ''), Field('fw_patch', 'u8', 1.0, ''), Field('git_hash', 'u32', 1.0, ''), Field('schema_hash', 'u32', 1.0, ''), Field('channels', 'u8', 1.0, ''), Field('rx_buffer', 'u16', 1.0, 'B'), Field('tx_buffer', 'u16', 1.0, 'B'), Field('trajectory_points', 'u8', 1.0, ''), Field('reset_cause', 'u8', 1.0, ''), Field('baud', 'u32', 1.0, 'Bd'), Field('settings_generation', 'u16', 1.0, ''), ), (), 'Who the firmware is.'),
     'TELEMETRY': MessageSpec('TELEMETRY', 0x82, (Field('counter', 'u16', 1.0, ''), Field('time', 'u32', 1e-06, 's'), Field('flags', 'u8', 1.0, ''), Field('faults', 'u16', 1.0, ''), Field('supply', 'i16', 32.0, 'Pa'), Field('rx_errors', 'u16', 1.0, ''), ), (Field('pressure', 'i16', 32.0, 'Pa'), Field('setpoint', 'i16', 32.0, 'Pa'), Field('duty', 'u16', 0.0001, '1'), Field('mode_fault', 'u8', 1.0, ''), ), 'Periodic state. `counter` increments per telemetry frame so the host can count gaps.'),
     'SETTING': MessageSpec('SETTING', 0x83, (Field('setting', 'u8', 1.0, ''), Field('channel', 'u8', 1.0, ''), Field('value', 'f32', 1.0, ''), ), (), 'Value of one setting.'),
     'STATUS': MessageSpec('STATUS', 0x84, (Field('faults', 'u16', 1.0, ''), Field('rx_frames', 'u32', 1.0, ''), Field('rx_crc_errors', 'u16', 1.0, ''), Field('rx_cobs_errors', 'u16', 1.0, ''), Field('rx_length_errors', 'u16', 1.0, ''), Field('rx_unknown', 'u16', 1.0, ''), Field('rx_refused', 'u16', 1.0, ''), Field('rx_overflows', 'u16', 1.0, ''), Field('tx_dropped', 'u16', 1.0, ''), Field('uptime', 'u32', 0.001, 's'), Field('tick_max', 'u16', 1.0, 'cycles'), Field('reset_cause', 'u8', 1.0, ''), ), (Field('fault', 'u8', 1.0, ''), ), 'Faults and link counters.'),

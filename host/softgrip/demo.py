@@ -3,9 +3,10 @@
     python -m softgrip.demo [--out build/demo] [--backend avr|native] [--speed max|realtime]
 
 Starts the emulated board (the real firmware in simavr, closed through the simulated fingers), runs the paper's
-bending test (0.1-0.5 MPa on four channels) and the grasp test through the same client a real rig uses, records
-both logs, and writes the plots. Every figure comes from the emulated board and the simulated plant, never from
-hardware; the logs' sidecars say so.
+bending test (0.1-0.5 MPa on four channels) and the grasp test through the same client a real rig uses on the
+default rig, then the bending test again on the rig that holds the paper's steps (emulator/rigs/bending-tank),
+records the logs and writes the plots; the summary says which rig met which step. Every figure comes from the
+emulated board and the simulated plant, never from hardware; the logs' sidecars say so.
 """
 from __future__ import annotations
 
@@ -21,6 +22,10 @@ from .errors import SoftgripError
 
 RIG = ("emulated board: softgrip firmware in simavr (atmega2560, 16 MHz) on a pty, closed through the simulated "
        "plant softgrip.plant (paper final design, default pneumatics); bending angles are the simulated finger's")
+HIGH_RIG = "bending-tank"      # host/softgrip/emulator/rigs/: compressor + 0.1 L tank at 0.60-0.65 MPa, 2/2 pairs
+RIG_LABELS = {"default": "default rig (3/2 valves, 3 L/min pump)",
+              HIGH_RIG: "tank rig (2/2 pairs, compressor + 0.1 L tank at 0.60-0.65 MPa)"}
+MODEL_RANGE_DEG = 360.0       # the reduced model bends freely: past one turn the real finger touches itself
 
 
 class AngleTap:
@@ -55,20 +60,31 @@ def _experiment(name: str, time_scale: float = 1.0):
     return exp
 
 
-# Runs the demo; returns the paths it wrote.
-def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime", time_scale: float = 1.0) -> dict[str, Path]:
+# Runs `experiments` on one emulated board with plant config `cfg` (firmware `settings` applied first); returns
+# {name: log path}. `prefill`: wait until the plant's supply has reached this pressure (Pa) before starting.
+def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: str, backend, speed, time_scale,
+             prefill: float | None = None) -> tuple[dict[str, Path], object]:
     from .client import Device
     from .emulator import Emulator
     from .experiment import run_experiment
-    from .plant import Plant, PlantConfig
+    from .plant import Plant
+    from .settings_file import apply_settings
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    cfg = PlantConfig()
     tap = AngleTap(Plant(cfg))
     paths: dict[str, Path] = {}
     with Emulator(backend=backend, speed=speed, plant=tap) as emu:
-        print(f"emulated board ({emu.backend}) on {emu.port}", file=sys.stderr)
+        if emu.backend == "native":
+            rig = rig.replace("in simavr (atmega2560, 16 MHz)", "core on the host (native backend)")
+        print(f"emulated board ({emu.backend}) on {emu.port}: {rig}", file=sys.stderr)
         with Device.open(emu.port, timeout=20.0) as dev:
+            if settings:
+                apply_settings(dev, settings)
+                dev.clear_faults()
+            if prefill:
+                print(f"charging the supply to {prefill / 1e3:.0f} kPa", file=sys.stderr)
+                deadline = emu.emulated_time + 60.0
+                while tap.supply_pressure() < prefill and emu.emulated_time < deadline:
+                    emu.wait_emulated(0.25)
             # Board time (firmware micros since its reset) -> plant time: measured once, to a few ms.
             plant_t = tap.times[-1] if tap.times else 0.0
             offset = plant_t - dev.status().uptime
@@ -76,15 +92,33 @@ def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime",
             def angle_source(batch):
                 return tap.angles_at(np.array([t.time for t in batch]) + offset)
 
-            meta = {"rig": RIG, "plant_config": cfg.to_dict()}
-            for name in ("bending_test", "grasp_test"):
+            meta = {"rig": rig, "plant_config": cfg.to_dict()}
+            for name in experiments:
                 exp = _experiment(name, time_scale)
                 print(f"running {exp.name}: {exp.description}", file=sys.stderr)
-                paths[name] = run_experiment(dev, exp, out_dir / f"{name}.csv", meta=meta, angle_source=angle_source)
+                paths[name] = run_experiment(dev, exp, out_dir / f"{name}{suffix}.csv", meta=meta,
+                                             angle_source=angle_source)
         stats = emu.stats()
     print(f"emulation: {stats.emulated_s:.1f} s emulated in {stats.wall_s:.1f} s ({stats.speed:.1f}x real time)",
           file=sys.stderr)
-    paths.update(write_plots(out_dir, paths["bending_test"], paths["grasp_test"], cfg))
+    return paths, stats
+
+
+# Runs the demo; returns the paths it wrote.
+def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime", time_scale: float = 1.0) -> dict[str, Path]:
+    from .emulator import rigs
+    from .plant import PlantConfig
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cfg = PlantConfig()
+    paths, stats = _run_rig(cfg, {}, ("bending_test", "grasp_test"), out_dir, "", RIG, backend, speed, time_scale)
+    high_cfg, high_settings = rigs.plant_config(HIGH_RIG), rigs.settings(HIGH_RIG)
+    high, high_stats = _run_rig(high_cfg, high_settings, ("bending_test",), out_dir, f"_{HIGH_RIG}",
+                       f"{RIG}; rig {HIGH_RIG}: {RIG_LABELS[HIGH_RIG]}", backend, speed, time_scale,
+                       prefill=0.95 * high_settings["supply_on"])
+    paths[f"bending_test_{HIGH_RIG}"] = high["bending_test"]
+    paths.update(write_plots(out_dir, paths["bending_test"], paths["grasp_test"], cfg, high["bending_test"],
+                             speeds={"default": stats.speed, HIGH_RIG: high_stats.speed}))
     return paths
 
 
@@ -103,13 +137,38 @@ def staircase_levels(log, hold_s: float = 1.0) -> list[dict]:
         p = log.pressure[seg][last]
         slope = np.polyfit(t[last] - t[last][0], p, 1)[0] if last.sum() > 2 else np.zeros(p.shape[1])
         row = {"setpoint": float(sp[a]), "pressure": p.mean(axis=0), "ripple": p.std(axis=0), "slope": slope}
+        row["met"] = step_met(row)
         if log.angle is not None:
             row["angle"] = log.angle[seg][last].mean(axis=0)
         levels.append(row)
     return levels
 
 
-def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Path]:
+# True when a staircase level held its setpoint: every channel's mean within 2 % (at least 5 kPa) and settled
+# (drifting less than 5 kPa/s over the last second).
+def step_met(level: dict) -> bool:
+    tol = max(5e3, 0.02 * level["setpoint"])
+    return bool(np.all(np.abs(level["pressure"] - level["setpoint"]) <= tol) and np.all(np.abs(level["slope"]) <= 5e3))
+
+
+# Why a level missed: "still rising (supply-limited)" or "below/above by X kPa".
+def step_verdict(level: dict) -> str:
+    if level["met"]:
+        return "met"
+    if np.max(level["slope"]) > 5e3:
+        return f"not met: still rising at {np.max(level['slope']) / 1e3:.0f} kPa/s (supply-limited)"
+    err = float(np.mean(level["pressure"]) - level["setpoint"])
+    return f"not met: {'above' if err > 0 else 'below'} by {abs(err) / 1e3:.0f} kPa"
+
+
+# Bending angles in degrees clipped to the reduced model's valid range; the mask says which were clipped.
+def bounded_angle_deg(angle_rad) -> tuple[np.ndarray, np.ndarray]:
+    deg = np.rad2deg(np.asarray(angle_rad, dtype=float))
+    return np.minimum(deg, MODEL_RANGE_DEG), deg > MODEL_RANGE_DEG
+
+
+def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Path | None = None,
+                speeds: dict | None = None) -> dict[str, Path]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -121,25 +180,37 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Pat
 
     out: dict[str, Path] = {}
     blog, glog = read_log(bending), read_log(grasp)
-    out["tracking"] = plot_log(blog, out_dir / "bending_tracking.png", "bending test on the emulated board")
+    hlog = read_log(bending_high) if bending_high else None
+    out["tracking"] = plot_log(blog, out_dir / "bending_tracking.png",
+                               f"bending test on the emulated board, {RIG_LABELS['default']}")
+    if hlog is not None:
+        out["tracking_high"] = plot_log(hlog, out_dir / f"bending_tracking_{HIGH_RIG}.png",
+                                        f"bending test on the emulated board, {RIG_LABELS[HIGH_RIG]}")
     out["grasp_tracking"] = plot_log(glog, out_dir / "grasp_tracking.png", "grasp test on the emulated board")
 
     law = cfg.law()
     levels = staircase_levels(blog)
+    high_levels = staircase_levels(hlog) if hlog is not None else []
     p_model = np.linspace(0, 0.5e6, 101)
-    angle_model = np.rad2deg(np.asarray(angle_of(cfg.finger, p_model, law, cfg.mechanics.calibration)))
+    angle_model, beyond = bounded_angle_deg(angle_of(cfg.finger, p_model, law, cfg.mechanics.calibration))
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(p_model / 1e6, angle_model, color="0.3", lw=1, label="plant model, quasi-static")
-    for ch in range(blog.channels):
-        ax.plot([lv["pressure"][ch] / 1e6 for lv in levels], [np.rad2deg(lv["angle"][ch]) for lv in levels],
-                "o", ms=5, label=f"ch{ch + 1}, emulated test (last 1 s of each step)")
+    ax.plot(p_model[~beyond] / 1e6, angle_model[~beyond], color="0.3", lw=1, label="plant model, quasi-static")
+    if beyond.any():
+        ax.plot(p_model[beyond] / 1e6, angle_model[beyond], color="0.3", lw=1, ls=":")
+    for lvls, marker, rig in ((levels, "o", "default"), (high_levels, "s", HIGH_RIG)):
+        for ch in range(blog.channels if lvls else 0):
+            a, clipped = bounded_angle_deg([lv["angle"][ch] for lv in lvls])
+            ax.plot([lv["pressure"][ch] / 1e6 for lv in lvls], a, marker, ms=4, mfc="none" if rig != "default" else None,
+                    label=f"ch{ch + 1}, {rig} rig (last 1 s of each step)")
+    ax.axhline(MODEL_RANGE_DEG, color="C3", lw=0.8)
+    ax.text(0.01, MODEL_RANGE_DEG * 0.96, f"beyond model range above {MODEL_RANGE_DEG:.0f} deg (the real finger would "
+            "touch itself; points there are clipped)", fontsize=7, va="top")
+    ax.set_ylim(0, MODEL_RANGE_DEG * 1.05)
     ax.set_xlabel("chamber pressure [MPa]")
     ax.set_ylabel("bending angle [deg]")
     ax.set_title("bending angle against pressure (simulated finger, final design of the paper)", fontsize=9)
-    ax.axhspan(360, max(400, angle_model.max()), color="orange", alpha=0.08)
-    ax.text(0.01, 365, "beyond 360 deg the real finger would touch itself (not modelled)", fontsize=7)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     out["angle"] = out_dir / "bending_angle.png"
     fig.savefig(out["angle"], dpi=110)
@@ -164,24 +235,30 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Pat
     out["grasp"] = out_dir / "grasp_capacity.png"
     fig.savefig(out["grasp"], dpi=110)
     plt.close(fig)
-    out["overview"] = _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_hold, cap_hold)
-    out["summary"] = _summary(out_dir, levels, mass, p_hold, cap_hold, blog)
+    out["overview"] = _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_hold, cap_hold, hlog)
+    out["summary"] = _summary(out_dir, {"default": (levels, blog), HIGH_RIG: (high_levels, hlog)}, mass, p_hold,
+                              cap_hold, speeds or {})
     return out
 
 
-def _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_hold, cap_hold) -> Path:
-    # One picture for the README: tracking, angle against pressure, grasp capacity.
+def _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_hold, cap_hold, hlog=None) -> Path:
+    # One picture for the README: tracking on both rigs, angle against pressure, grasp capacity.
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8), gridspec_kw={"width_ratios": [2.2, 1, 1]})
     t = blog.time - blog.time[0]
     for ch in range(blog.channels):
-        axes[0].plot(t, blog.pressure[:, ch] / 1e3, lw=0.9, label=f"ch{ch + 1}")
+        axes[0].plot(t, blog.pressure[:, ch] / 1e3, lw=0.9, label=f"ch{ch + 1} default rig")
+    if hlog is not None:
+        th = hlog.time - hlog.time[0]
+        axes[0].plot(th, hlog.pressure[:, 0] / 1e3, lw=0.9, color="k", alpha=0.6, label=f"ch1 {HIGH_RIG} rig")
     axes[0].plot(t, blog.setpoint[:, 0] / 1e3, "k--", lw=0.8, label="setpoint")
     axes[0].set(xlabel="time [s]", ylabel="pressure [kPa]", title="bending test, 4 channels (emulated board)")
-    axes[0].legend(fontsize=7, ncol=5)
+    axes[0].legend(fontsize=7, ncol=3)
     axes[1].plot(p_model / 1e6, angle_model, color="0.3", lw=1)
-    axes[1].plot([lv["pressure"][0] / 1e6 for lv in levels], [np.rad2deg(lv["angle"][0]) for lv in levels], "o")
-    axes[1].set(xlabel="pressure [MPa]", ylabel="bending angle [deg]", title="angle vs pressure (simulated finger)")
+    axes[1].plot([lv["pressure"][0] / 1e6 for lv in levels], bounded_angle_deg([lv["angle"][0] for lv in levels])[0], "o")
+    axes[1].set_ylim(0, MODEL_RANGE_DEG * 1.05)
+    axes[1].set(xlabel="pressure [MPa]", ylabel="bending angle [deg]",
+                title=f"angle vs pressure (simulated; clipped at {MODEL_RANGE_DEG:.0f} deg)")
     axes[2].plot(p_model / 1e6, cap_curve * 1e3)
     axes[2].axhline(mass * 1e3, color="C3", ls="--")
     axes[2].plot([p_hold / 1e6], [cap_hold * 1e3], "ko")
@@ -196,18 +273,39 @@ def _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_ho
     return path
 
 
-def _summary(out_dir: Path, levels, mass, p_hold, cap_hold, blog) -> Path:
+def _summary(out_dir: Path, rig_levels: dict, mass, p_hold, cap_hold, speeds: dict) -> Path:
     lines = ["softgrip demo on the emulated board (simulated plant; not a hardware measurement)", "",
-             "bending test: last 1 s of each step, all channels",
-             f"{'setpoint kPa':>12} {'pressure kPa (ch1..)':>40} {'ripple kPa (sd)':>24} {'angle deg':>30}"]
-    for lv in levels:
-        rising = " still rising (pump-limited)" if np.max(lv["slope"]) > 5e3 else ""
-        lines.append(f"{lv['setpoint'] / 1e3:12.0f} {' '.join(f'{p / 1e3:7.1f}' for p in lv['pressure']):>40} "
-                     f"{' '.join(f'{r / 1e3:5.2f}' for r in lv['ripple']):>24} "
-                     f"{' '.join(f'{np.rad2deg(a):6.0f}' for a in lv['angle']):>30}{rising}")
-    lines += ["", f"frames recorded: {len(blog)}, lost on the link: {blog.frames_lost}", "",
-              f"grasp check: {mass * 1e3:.0f} g at {p_hold / 1e3:.0f} kPa -> capacity {cap_hold * 1e3:.0f} g: "
-              + ("HOLDS" if cap_hold >= mass else "DOES NOT HOLD")]
+             "bending test (paper section 3, 0.1-0.5 MPa): last 1 s of each step, all channels; a step is met when",
+             "every channel is within 2 % (>= 5 kPa) of its setpoint and settled (drift < 5 kPa/s)"]
+    for rig, (levels, log) in rig_levels.items():
+        if log is None:
+            continue
+        lines += ["", f"{RIG_LABELS[rig]}:",
+                  f"{'setpoint kPa':>12} {'pressure kPa (ch1..)':>34} {'ripple kPa (sd)':>24} {'angle deg':>24}  step"]
+        for lv in levels:
+            deg, clipped = bounded_angle_deg(lv["angle"])
+            angles = " ".join(f"{'>' if c else ''}{a:.0f}".rjust(5) for a, c in zip(deg, clipped))
+            lines.append(f"{lv['setpoint'] / 1e3:12.0f} {' '.join(f'{p / 1e3:7.1f}' for p in lv['pressure']):>34} "
+                         f"{' '.join(f'{r / 1e3:5.2f}' for r in lv['ripple']):>24} {angles:>24}  {step_verdict(lv)}")
+        if any(np.any(bounded_angle_deg(lv["angle"])[1]) for lv in levels):
+            lines.append(f"{'':12} angles shown as >{MODEL_RANGE_DEG:.0f}: beyond model range (self-contact not modelled)")
+        lines.append(f"frames recorded: {len(log)}, lost on the link: {log.frames_lost}")
+        if speeds.get(rig, 1.0) < 0.95:   # the experiment is timed by the host clock: its holds shrank
+            lines.append(f"WARNING: the emulation ran at {speeds[rig]:.2f}x real time (a busy machine), so each hold "
+                         "lasted less emulated time than the experiment asks: these steps are not representative")
+    lines += ["", "which rig met which step:",
+              f"{'setpoint kPa':>12} " + " ".join(f"{rig:>14}" for rig, (_, log) in rig_levels.items() if log is not None)]
+    setpoints = sorted({lv["setpoint"] for levels, _ in rig_levels.values() for lv in levels})
+    for sp in setpoints:
+        cells = []
+        for levels, log in rig_levels.values():
+            if log is None:
+                continue
+            lv = next((x for x in levels if abs(x["setpoint"] - sp) < 1e3), None)
+            cells.append("-" if lv is None else ("met" if lv["met"] else "NOT MET"))
+        lines.append(f"{sp / 1e3:12.0f} " + " ".join(f"{c:>14}" for c in cells))
+    lines += ["", f"grasp check (default rig): {mass * 1e3:.0f} g at {p_hold / 1e3:.0f} kPa -> capacity "
+              f"{cap_hold * 1e3:.0f} g: " + ("HOLDS" if cap_hold >= mass else "DOES NOT HOLD")]
     path = out_dir / "summary.txt"
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -61,9 +61,9 @@ def _experiment(name: str, time_scale: float = 1.0):
 
 
 # Runs `experiments` on one emulated board with plant config `cfg` (firmware `settings` applied first); returns
-# {name: log path}. `prefill`: wait until the plant's supply has reached this pressure (Pa) before starting.
-def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: str, backend, speed, time_scale,
-             prefill: float | None = None) -> tuple[dict[str, Path], object]:
+# ({name: log path}, emulator statistics).
+def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: str, backend, speed,
+             time_scale) -> tuple[dict[str, Path], object]:
     from .client import Device
     from .emulator import Emulator
     from .experiment import run_experiment
@@ -80,11 +80,6 @@ def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: 
             if settings:
                 apply_settings(dev, settings)
                 dev.clear_faults()
-            if prefill:
-                print(f"charging the supply to {prefill / 1e3:.0f} kPa", file=sys.stderr)
-                deadline = emu.emulated_time + 60.0
-                while tap.supply_pressure() < prefill and emu.emulated_time < deadline:
-                    emu.wait_emulated(0.25)
             # Board time (firmware micros since its reset) -> plant time: measured once, to a few ms.
             plant_t = tap.times[-1] if tap.times else 0.0
             offset = plant_t - dev.status().uptime
@@ -114,8 +109,7 @@ def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime",
     paths, stats = _run_rig(cfg, {}, ("bending_test", "grasp_test"), out_dir, "", RIG, backend, speed, time_scale)
     high_cfg, high_settings = rigs.plant_config(HIGH_RIG), rigs.settings(HIGH_RIG)
     high, high_stats = _run_rig(high_cfg, high_settings, ("bending_test",), out_dir, f"_{HIGH_RIG}",
-                       f"{RIG}; rig {HIGH_RIG}: {RIG_LABELS[HIGH_RIG]}", backend, speed, time_scale,
-                       prefill=0.95 * high_settings["supply_on"])
+                       f"{RIG}; rig {HIGH_RIG}: {RIG_LABELS[HIGH_RIG]}", backend, speed, time_scale)
     paths[f"bending_test_{HIGH_RIG}"] = high["bending_test"]
     paths.update(write_plots(out_dir, paths["bending_test"], paths["grasp_test"], cfg, high["bending_test"],
                              speeds={"default": stats.speed, HIGH_RIG: high_stats.speed}))

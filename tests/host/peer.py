@@ -55,7 +55,8 @@ class ScriptedBoard:
     def identify(self) -> None:
         self.send("IDENTIFY", protocol_version=P.PROTOCOL_VERSION, fw_major=0, fw_minor=1, fw_patch=0,
                   git_hash=0x1234ABCD, schema_hash=self.schema_hash, channels=self.channels, rx_buffer=128,
-                  tx_buffer=256, trajectory_points=P.generated.TRAJECTORY_POINTS, reset_cause=1, baud=250000)
+                  tx_buffer=256, trajectory_points=P.generated.TRAJECTORY_POINTS, reset_cause=1, baud=250000,
+                  settings_generation=1)
 
     def telemetry(self) -> None:
         c = self.counter

@@ -25,6 +25,7 @@ RIG = ("emulated board: softgrip firmware in simavr (atmega2560, 16 MHz) on a pt
 HIGH_RIG = "bending-tank"      # host/softgrip/emulator/rigs/: compressor + 0.1 L tank at 0.60-0.65 MPa, 2/2 pairs
 RIG_LABELS = {"default": "default rig (3/2 valves, 3 L/min pump)",
               HIGH_RIG: "tank rig (2/2 pairs, compressor + 0.1 L tank at 0.60-0.65 MPa)"}
+SETTLED_PA_S = 10e3           # drift that still counts as settled: above the slope fit's noise at ~20 kPa sd ripple
 MODEL_RANGE_DEG = 360.0       # the reduced model bends freely: past one turn the real finger touches itself
 
 
@@ -139,17 +140,18 @@ def staircase_levels(log, hold_s: float = 1.0) -> list[dict]:
 
 
 # True when a staircase level held its setpoint: every channel's mean within 2 % (at least 5 kPa) and settled
-# (drifting less than 5 kPa/s over the last second).
+# (its fitted drift over the last second below SETTLED_PA_S).
 def step_met(level: dict) -> bool:
     tol = max(5e3, 0.02 * level["setpoint"])
-    return bool(np.all(np.abs(level["pressure"] - level["setpoint"]) <= tol) and np.all(np.abs(level["slope"]) <= 5e3))
+    return bool(np.all(np.abs(level["pressure"] - level["setpoint"]) <= tol) and
+                np.all(np.abs(level["slope"]) <= SETTLED_PA_S))
 
 
 # Why a level missed: "still rising (supply-limited)" or "below/above by X kPa".
 def step_verdict(level: dict) -> str:
     if level["met"]:
         return "met"
-    if np.max(level["slope"]) > 5e3:
+    if np.max(level["slope"]) > SETTLED_PA_S:
         return f"not met: still rising at {np.max(level['slope']) / 1e3:.0f} kPa/s (supply-limited)"
     err = float(np.mean(level["pressure"]) - level["setpoint"])
     return f"not met: {'above' if err > 0 else 'below'} by {abs(err) / 1e3:.0f} kPa"
@@ -270,7 +272,7 @@ def _overview(out_dir, blog, levels, p_model, angle_model, cap_curve, mass, p_ho
 def _summary(out_dir: Path, rig_levels: dict, mass, p_hold, cap_hold, speeds: dict) -> Path:
     lines = ["softgrip demo on the emulated board (simulated plant; not a hardware measurement)", "",
              "bending test (paper section 3, 0.1-0.5 MPa): last 1 s of each step, all channels; a step is met when",
-             "every channel is within 2 % (>= 5 kPa) of its setpoint and settled (drift < 5 kPa/s)"]
+             f"every channel is within 2 % (>= 5 kPa) of its setpoint and settled (drift < {SETTLED_PA_S / 1e3:.0f} kPa/s)"]
     for rig, (levels, log) in rig_levels.items():
         if log is None:
             continue

@@ -82,6 +82,24 @@ class Device:
         return self.frames.serial
 
     @property
+    def ack_timeout(self) -> float:
+        """Seconds a command waits for its ack before it is sent again."""
+        return self.frames.ack_timeout
+
+    @ack_timeout.setter
+    def ack_timeout(self, seconds: float) -> None:
+        self.frames.ack_timeout = seconds
+
+    @property
+    def retries(self) -> int:
+        """Times a command is sent again after silence."""
+        return self.frames.retries
+
+    @retries.setter
+    def retries(self, n: int) -> None:
+        self.frames.retries = n
+
+    @property
     def decoder(self) -> P.FrameDecoder:
         return self.frames.decoder
 

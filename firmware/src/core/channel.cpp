@@ -158,7 +158,7 @@ __attribute__((always_inline)) static inline void run_pid(State& s, uint16_t sp,
   pid::update(s.pid, sp, (uint16_t)(h.y >> 8), h.dy);
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // The count of filtered reading h (h.y >> 8) as two byte loads (the AVR is little-endian; y is h's first field).
 __attribute__((always_inline)) static inline uint16_t count_of(const sensors::detail::Hot& h) {
   uint16_t y;
@@ -169,7 +169,7 @@ __attribute__((always_inline)) static inline uint16_t count_of(const sensors::de
 
 // One rate-limited PID step of channel state s (filtered reading h): ramp_c then the PID update (the AVR runs
 // both in one kernel call).
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 __attribute__((always_inline)) static inline void ramp_pid(State& s, const sensors::detail::Hot& h) {
   ramp_pid_call(&s, count_of(h), h.dy);
 }
@@ -191,7 +191,7 @@ __attribute__((used)) void trajectory_pid_slow(State& s, uint16_t y, int16_t dy)
 }
 
 // One TRAJECTORY step of channel state s (filtered reading h): setpoint, clip, PID (on the AVR one kernel call).
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 __attribute__((always_inline)) static inline void trajectory_pid(State& s, const sensors::detail::Hot& h) {
   trajectory_pid_call(&s, count_of(h), h.dy);
 }
@@ -249,7 +249,7 @@ __attribute__((always_inline)) static inline void control(State& s, const sensor
 
 // The coils of every channel for one tick (see drive_all_c; on the AVR one kernel call).
 __attribute__((always_inline)) static inline uint32_t drive_all(bool pairs) {
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
   return drive_all_avr(st, cfg::CHANNELS, pairs);
 #else
   return drive_all_c(st, cfg::CHANNELS, pairs);

@@ -28,6 +28,13 @@
 #define SG_UART_TX_SIZE 96
 #endif
 
+// SG_KERNELS_C: the tick runs the C kernels on the AVR too (build switch SG_KERNELS=c).
+#if defined(__AVR__) && !defined(SG_KERNELS_C)
+#define SG_ASM_KERNELS 1
+#else
+#define SG_ASM_KERNELS 0
+#endif
+
 namespace cfg {
 constexpr uint8_t CHANNELS = SG_CHANNELS;
 constexpr uint8_t FW_MAJOR = 0;

@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
+
 #include "channel_state.h"
 #include "generated/protocol.h"
 
@@ -61,7 +63,7 @@ inline uint32_t drive_all_c(State* st, uint8_t n, bool pairs) {
   return supply | (uint32_t)exhaust << 8 | (coils & 4 ? 1UL << 16 : 0);
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // drive_all_c hand-written for the AVR (one call for every channel).
 uint32_t drive_all_avr(State* st, uint8_t n, bool pairs);
 #endif

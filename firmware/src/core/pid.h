@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
+
 #include "mul16.h"
 
 namespace pid {
@@ -111,14 +113,14 @@ inline void update_c(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
   l.flags |= DERIVATIVE;
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // update_c hand-written for the AVR (its arguments all travel in call-used registers).
 void update_avr(Loop* l, uint16_t sp, uint16_t y, int16_t dy);
 #endif
 
 // One update of loop l (see update_c).
 __attribute__((always_inline)) inline void update(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
   update_avr(&l, sp, y, dy);
 #else
   update_c(l, sp, y, dy);

@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
+
 #include "channel_state.h"
 
 namespace channel {
@@ -31,7 +33,7 @@ inline uint16_t ramp_c(State& s, uint16_t y) {
   return (uint16_t)(sp >> 16);
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // ramp_c, then pid::update of s.pid towards the result from y (dy: its change), hand-written for the AVR; it
 // uses r2..r5 without saving them, so it is called through ramp_pid_call only.
 void ramp_pid_avr(State* s, uint16_t y, int16_t dy);

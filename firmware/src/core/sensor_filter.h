@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
+
 #include "mul16.h"
 #include "sensors.h"
 
@@ -42,7 +44,7 @@ inline void filter_c(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, 
   }
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // filter_c hand-written for the AVR (n >= 1).
 void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool prime, uint16_t low, uint16_t high);
 #endif
@@ -50,7 +52,7 @@ void filter_avr(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a, bool 
 // One tick of the sensor filter (see filter_c).
 __attribute__((always_inline)) inline void filter(detail::Hot* h, const uint16_t* raw, uint8_t n, uint8_t a,
                                                   bool prime, uint16_t low, uint16_t high) {
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
   filter_avr(h, raw, n, a, prime, low, high);
 #else
   filter_c(h, raw, n, a, prime, low, high);

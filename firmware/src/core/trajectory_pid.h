@@ -5,6 +5,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "config.h"
+
 #include "channel_state.h"
 
 namespace channel {
@@ -32,7 +34,7 @@ inline void trajectory_pid_c(State& s, uint16_t y, int16_t dy) {
   pid::update_c(s.pid, clip_c(s, (uint16_t)(sp32 >> 16)), y, dy);
 }
 
-#if defined(__AVR__)
+#if SG_ASM_KERNELS
 // trajectory_pid_c hand-written for the AVR (the slow path jumps to trajectory_pid_slow); it uses r2..r5 without
 // saving them, so it is called through trajectory_pid_call only.
 void trajectory_pid_avr(State* s, uint16_t y, int16_t dy);

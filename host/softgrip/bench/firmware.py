@@ -122,7 +122,7 @@ HEAVY_SETTINGS = {"kd": 2.0e-8, "kff": 1.0e-6, "rate_limit": 5.0e3, "hit_time": 
 
 # Tick cycles of the AVR build with the plant: PID on 4 channels, then trajectories on 4 channels, telemetry 500 Hz.
 # heavy: the hold rig with HEAVY_SETTINGS (the PID ramps at rate_limit through the whole first window).
-def tick_cycles(seconds: float = 3.0, heavy: bool = False) -> dict[str, tuple[float, int]]:
+def tick_cycles(seconds: float = 3.0, heavy: bool = False, firmware: Path | None = None) -> dict[str, tuple[float, int]]:
     import numpy as np
 
     from ..client import Device
@@ -130,7 +130,7 @@ def tick_cycles(seconds: float = 3.0, heavy: bool = False) -> dict[str, tuple[fl
     from ..settings_file import apply_settings
     out = {}
     plant_config = rigs.plant_config("hold-pair") if heavy else None
-    with Emulator(backend="avr", speed="max", step_us=1000.0, plant_config=plant_config) as emu:
+    with Emulator(backend="avr", speed="max", step_us=1000.0, plant_config=plant_config, firmware=firmware) as emu:
         with Device.open(emu.port, timeout=30) as dev:
             dev.clear_faults()
             if heavy:

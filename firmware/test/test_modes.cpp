@@ -11,8 +11,9 @@
 #include "generated/protocol.h"
 #include "host_link.h"
 #include "pid.h"
-#include "recip.h"
 #include "pump.h"
+#include "recip.h"
+#include "systick.h"
 #include "test_platform.h"
 #include "trajectory.h"
 #include "valve_pwm.h"
@@ -25,6 +26,14 @@ using host::payload;
 static void slow_plant() {
   sim::plant.tau_fill = 0.5;
   sim::plant.tau_vent = 0.4;
+}
+
+// Milliseconds from tick start_tick to channel ch's last control update (the setpoint it reports is sampled
+// there: every cfg::CONTROL_TICKS ticks, on the tick numbers equal to ch modulo CONTROL_TICKS); -1 before it.
+static int32_t ms_at_update(uint32_t start_tick, uint8_t ch) {
+  uint32_t now = systick::ticks();
+  uint32_t u = now - (now + cfg::CONTROL_TICKS - ch % cfg::CONTROL_TICKS) % cfg::CONTROL_TICKS;
+  return u > start_tick ? (int32_t)(u - start_tick) : -1;
 }
 
 // Mean, min and max of channel ch's true pressure over n ticks.
@@ -261,16 +270,20 @@ TEST(trajectory_timing_and_loops) {
     CHECK(host::command(MSG_TRAJECTORY_POINT, payload(TrajectoryPointMsg{0, i, t[i], p[i]})) == Status::OK);
   CHECK(trajectory::count(0) == 4);
   CHECK(host::command(MSG_TRAJECTORY_START, payload(TrajectoryStartMsg{0x01, 2})) == Status::OK);
-  // The command is acted on inside a poll; the tick then evaluates the profile every 1 ms.
+  // The command is acted on inside a poll; the profile advances every 1 ms and the channel's control update
+  // samples it every CONTROL_TICKS ms: the setpoint reported is the profile at the time of the last update.
+  const uint32_t t0 = systick::ticks();
   double worst = 0;
   for (uint32_t k = 1; k <= 4200; ++k) {
     sim::step();
-    uint32_t tl = k % 2000;  // time into the loop (the START was handled one tick before k = 1)
+    int32_t u = ms_at_update(t0, 0);
+    if (u < 1) continue;
+    uint32_t tl = (uint32_t)u % 2000;  // time into the loop
     double want = tl <= 1000 ? 200.0 * tl : tl <= 1500 ? 200000.0 : 200000.0 - 300.0 * (tl - 1500);
-    if (k > 4000) want = 50000.0;  // two loops done: hold the last point
-    if (k < 3999) worst = std::max(worst, fabs(channel::setpoint(0) - want));
+    if (u >= 4000) want = 50000.0;  // two loops done: hold the last point
+    worst = std::max(worst, fabs(channel::setpoint(0) - want));
   }
-  // Evaluated every tick on the exact millisecond: only the 32 Pa storage step and fixed-point rounding remain
+  // Sampled on the exact millisecond: only the 32 Pa storage step and fixed-point rounding remain
   // (the first segment starts from the measured pressure, ~0 here).
   CHECK_MSG(worst <= 64, "worst=%.0f", worst);
   CHECK(channel::mode(0) == Mode::TRAJECTORY && !channel::playing(0));
@@ -320,7 +333,10 @@ TEST(trajectory_boundary_prepared_outside_tick) {
   }
   // The hold sits exactly on the boundary point and the timing is kept: the profiles are identical.
   CHECK_MSG(worst_held == 0.0f && worst_slow == 0.0f, "held %f slow %f", worst_held, worst_slow);
-  CHECK_MSG(fabsf(ref[9] - 100000.0f) <= 32.0f && fabsf(ref[12] - 52000.0f) <= 64.0f, "%f %f", ref[9], ref[12]);
+  // Channel 0 updates on the tick numbers divisible by CONTROL_TICKS (4): ticks 8 and 12 after the start (ref[7],
+  // ref[11]) sample the profile at 8 ms (80 kPa) and 12 ms (68 kPa).
+  static_assert(cfg::CONTROL_TICKS == 4, "the sample points below assume 4");
+  CHECK_MSG(fabsf(ref[7] - 80000.0f) <= 64.0f && fabsf(ref[11] - 68000.0f) <= 64.0f, "%f %f", ref[7], ref[11]);
   CHECK(fabsf(ref[29] - 60000.0f) <= 32.0f);
 }
 

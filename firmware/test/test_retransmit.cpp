@@ -39,16 +39,18 @@ TEST(retransmitted_start_is_not_run_twice) {
   send_raw(200, MSG_TRAJECTORY_START, start);
   CHECK(acks_over(300, 200, MSG_TRAJECTORY_START) == std::vector<uint8_t>{Status::OK});
   float sp = channel::setpoint(0);
-  CHECK_MSG(fabs(sp - 29900.0f) < 50.0f, "sp=%f", sp);  // 299 ms into the 0 -> 100 kPa ramp (started in the first poll)
+  // 299 ms into the 0 -> 100 kPa ramp (started in the first poll), as sampled at the channel's last control update
+  // (every cfg::CONTROL_TICKS ms: up to 3 ms = 300 Pa earlier).
+  CHECK_MSG(sp > 29550.0f && sp < 29950.0f, "sp=%f", sp);
   uint32_t frames = link::counters.rx_frames;
   send_raw(200, MSG_TRAJECTORY_START, start);  // the host's retry: answered again, not restarted
   CHECK(acks_over(100, 200, MSG_TRAJECTORY_START) == std::vector<uint8_t>{Status::OK});
   CHECK(link::counters.rx_frames == frames + 1);
-  CHECK_MSG(fabs(channel::setpoint(0) - 39900.0f) < 50.0f, "sp=%f", channel::setpoint(0));
+  CHECK_MSG(channel::setpoint(0) > 39550.0f && channel::setpoint(0) < 39950.0f, "sp=%f", channel::setpoint(0));
   // The same command with a new seq is a new command: it restarts the profile.
   send_raw(201, MSG_TRAJECTORY_START, start);
   CHECK(acks_over(10, 201, MSG_TRAJECTORY_START) == std::vector<uint8_t>{Status::OK});
-  CHECK_MSG(fabs(channel::setpoint(0) - 900.0f) < 50.0f, "sp=%f", channel::setpoint(0));
+  CHECK_MSG(channel::setpoint(0) > 550.0f && channel::setpoint(0) < 950.0f, "sp=%f", channel::setpoint(0));
   // A changed payload under the same seq is not a retransmission either.
   send_raw(201, MSG_TRAJECTORY_START, payload(TrajectoryStartMsg{0x01, 2}));
   CHECK(acks_over(5, 201, MSG_TRAJECTORY_START) == std::vector<uint8_t>{Status::OK});

@@ -1,6 +1,5 @@
-"""The hand-written AVR kernels (firmware/src/avr/*: PID, rate-limited and trajectory PID, coils, sensor filter)
-against their C references in the core, both built for the AVR and compared in simavr on random and edge-case
-inputs (firmware/tools/kernel_check). The native tests run the references; this ties the two together."""
+"""The firmware's hand-written AVR multiplies (firmware/src/avr/mul16.h) against the C products they stand in for,
+both built for the AVR and compared in simavr on random and edge-case operands (firmware/tools/kernel_check)."""
 from __future__ import annotations
 
 import subprocess
@@ -15,4 +14,4 @@ def test_avr_kernels_match_their_c_references():
     r = subprocess.run(["sh", "firmware/tools/kernel_check/run.sh"], cwd=ROOT, capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    assert "mismatch" in r.stdout.lower(), r.stdout[-2000:]
+    assert "0 mismatching cases" in r.stdout, r.stdout[-2000:]

@@ -1,6 +1,6 @@
-// Per-channel control: the modes (VENT, DUTY, BANGBANG, PID, TRAJECTORY, POT_DUTY), the setpoint path
-// (clip to p_max, rate limit) and the mapping of the controller output onto the supply and exhaust coils.
-// The tick runs in the sensor's count domain (Q6 ADC counts): setpoints are converted once when commanded
+// Per-channel control: the modes (VENT, DUTY, BANGBANG, PID, TRAJECTORY, POT_DUTY: one file each,
+// mode_<name>.cpp, registered in modes.cpp), the setpoint path (clip to p_max) and the mapping of the controller
+// output onto the supply and exhaust coils. The control runs in the sensor's count domain (Q6 ADC counts): setpoints are converted once when commanded
 // (float, outside the tick); the pascal values are kept only to report them.
 // Mutators do not check anything: commands check first (safety, ranges) and then call them.
 #pragma once
@@ -16,7 +16,8 @@ void reset_all();
 void configure();
 // Current mode of channel ch.
 uint8_t mode(uint8_t ch);
-// Switches mode; PID/BANGBANG keep the last setpoint (use start_trajectory() for TRAJECTORY).
+// Switches mode (modes.h: the descriptor's entry on a change, its constants every time); PID/BANGBANG keep the
+// last setpoint (use start_trajectory() for TRAJECTORY).
 void set_mode(uint8_t ch, uint8_t mode);
 // PID to pressure pa (clipped to [0, p_max]; the clip is flagged).
 void set_pressure(uint8_t ch, float pa);
@@ -34,11 +35,10 @@ void prepare();
 bool next_segment_ready(uint8_t ch);
 // Forces VENT (faults).
 void force_vent(uint8_t ch);
-// One control tick of every channel (call after sensors::tick() and safety::tick()): its control law in
-// fixed point, then both coil drivers. Returns true when any channel wants supply air.
+// One tick (call after sensors::tick() and safety::tick()): the control update (fixed point) of the channels
+// whose turn it is (each every cfg::CONTROL_TICKS ticks), then every channel's coil drivers. Returns true when any
+// channel wants supply air.
 bool tick();
-// Measured (filtered) pressure, Pa.
-float pressure(uint8_t ch);
 // Active setpoint, Pa (0 in open-loop modes).
 float setpoint(uint8_t ch);
 // Active setpoint in Pa Q8 (0 in open-loop modes; integer, for telemetry).

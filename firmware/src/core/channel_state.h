@@ -1,5 +1,5 @@
-// The state of one channel as the tick walks it (channel.cpp owns the array; avr/pid_ramp.cpp reads it at fixed
-// offsets).
+// The state of one channel: what every mode shares (the setpoint path, the controller, the coils) and, in a union,
+// the state of the mode it runs (each mode's own member, used only by its file mode_<name>.cpp).
 #pragma once
 #include <stdint.h>
 
@@ -9,30 +9,53 @@
 
 namespace channel {
 
-// State::flags; RAMPED: PID mode with a rate limit (u.step != 0), kept by the mode's configuration.
-enum Flag : uint8_t { BB_FILL = 1, BB_VENT = 2, BB_MASK = 3, CLIPPED = 4, RAMPED = 8 };
-// (Whether the controller has run since the mode changed is pid.flags & pid::DERIVATIVE.)
+// State::flags. CLIPPED: the last setpoint was clipped to [0, p_max]. OPEN_LOOP, VENTED: the mode's drive flags
+// (its descriptor's, copied on entry): with valve pairs the exhaust follows the supply coil (the pair acts as one
+// 3/2 valve); every coil off whatever the output.
+enum Flag : uint8_t { CLIPPED = 1, OPEN_LOOP = 2, VENTED = 4, DRIVE_FLAGS = OPEN_LOOP | VENTED };
 
-// Everything one channel's tick touches, in one place (one struct: the tick walks it with one pointer). The
-// fields the tick reads come first: the AVR reaches 63 bytes past a pointer without extra instructions.
+// PID mode: the setpoint's rate limit per control update (Q6 counts << 16, 0 = none).
+struct Ramp {
+  uint32_t step;
+};
+
+// BANGBANG mode: the half band in counts and which valve the band last asked for.
+struct Bangbang {
+  uint16_t half;
+  uint8_t state;  // 0 hold, FILL, EMPTY
+};
+
+// Everything one channel's control update and coil drive touch, in one struct.
 struct State {
   uint32_t sp;          // active setpoint: Q6 counts << 16 (rate-limited / trajectory)
   pid::Loop pid;        // integrator, output (-10000 exhaust fully open .. 10000 supply fully open; DUTY: the
                         // duty), the fixed-point gains (from the settings, by configure())
   uint8_t mode;
   uint8_t flags;
+  uint8_t stamp;        // tick number (low byte) of the last control update
   uint16_t target;      // commanded setpoint (PID, BANGBANG) in Q6 counts
-  // Fixed-point constants derived from the settings by configure().
   uint16_t p_max;       // count of p_max
-  uint16_t zero;        // count of 0 Pa (the lowest setpoint), cached: the tick needs it every tick
+  uint16_t zero;        // count of 0 Pa (the lowest setpoint)
   valve::Driver supply;
   valve::Driver exhaust;
   union {
-    uint32_t step;      // PID: rate limit per tick (Q6 counts << 16, 0 = none); BANGBANG: half band (counts)
+    Ramp ramp;
+    Bangbang bb;
     trajectory::Play play;
-  } u;
+  } m;                  // the running mode's own state
   int32_t target_pa;    // the commanded setpoint in Pa, after the clip: what is reported
-  uint8_t ch;           // this channel's number (the tick walks the states by pointer)
+  uint8_t ch;           // this channel's number
 };
+
+// The state of channel ch.
+State& state(uint8_t ch);
+// True when every channel has a 2/2 exhaust valve (exhaust_valve setting).
+bool exhaust_fitted();
+// Sets the commanded setpoint of s from pascals: clipped to [0, p_max] (flagged), then to counts.
+void set_target(State& s, float pa);
+// Setpoint count sp of s clipped to [zero, p_max]; the clip is flagged (CLIPPED).
+uint16_t clip(State& s, uint16_t sp);
+// Setpoint sp (Q6 counts << 16) of s in Pa Q8: the commanded pascals once reached, otherwise the count converted.
+int32_t sp_q8(const State& s);
 
 }  // namespace channel

@@ -28,13 +28,6 @@
 #define SG_UART_TX_SIZE 96
 #endif
 
-// SG_KERNELS_C: the tick runs the C kernels on the AVR too (build switch SG_KERNELS=c).
-#if defined(__AVR__) && !defined(SG_KERNELS_C)
-#define SG_ASM_KERNELS 1
-#else
-#define SG_ASM_KERNELS 0
-#endif
-
 namespace cfg {
 constexpr uint8_t CHANNELS = SG_CHANNELS;
 constexpr uint8_t FW_MAJOR = 0;
@@ -44,7 +37,12 @@ constexpr uint32_t GIT_HASH = SG_GIT_HASH;
 constexpr uint32_t BAUD = SG_BAUD;
 constexpr uint16_t UART_RX_SIZE = SG_UART_RX_SIZE;
 constexpr uint16_t UART_TX_SIZE = SG_UART_TX_SIZE;
-constexpr uint16_t TICK_HZ = 1000;            // control tick rate; 1 tick = 1 ms
+constexpr uint16_t TICK_HZ = 1000;            // tick rate (sensing, safety, coil drive); 1 tick = 1 ms
+// Ticks between two control updates of a channel: the channels take turns, channel c on the ticks whose number is
+// c modulo CONTROL_TICKS (one channel a tick with 4 channels). 4 ms is the shortest pulse the valves act on
+// (min_pulse: VQ110U ~3.5 ms to open), and the on-time is latched once per PWM period anyway.
+constexpr uint8_t CONTROL_TICKS = 4;
+constexpr uint16_t CONTROL_HZ = TICK_HZ / CONTROL_TICKS;
 constexpr uint8_t SENSOR_PERSIST = 20;        // ticks a reading must sit at a rail before it is a fault
 constexpr uint8_t ESTOP_PERSIST = 2;          // ticks the e-stop input must read pressed
 constexpr uint8_t SETTLE_TICKS = 20;          // sensor checks start after this many ticks from boot

@@ -1,22 +1,17 @@
 // The coils of the channels for one tick: each controller output (or open-loop duty) onto its supply coil and,
-// with 2/2 pairs, its exhaust coil. drive_all_c is the reference (the native builds run it); the AVR runs
-// drive_all_avr (avr/coil_drive.cpp), every channel's coil state machines in one hand-written call, checked by
-// firmware/tools/kernel_check.
+// with 2/2 pairs, its exhaust coil. Runs every tick for every channel (the soft-PWM needs the 1 ms steps).
 #pragma once
 #include <stdint.h>
 
-#include "config.h"
-
 #include "channel_state.h"
-#include "generated/protocol.h"
 
 namespace channel {
 
 // One tick of coil d with the demanded energised fraction duty at position ph of its PWM period: the on-time
 // latched at the period start, then the state machine.
-inline bool step_c(valve::Driver& d, uint16_t duty, uint16_t ph) {
+__attribute__((always_inline)) inline bool step(valve::Driver& d, uint16_t duty, uint16_t ph) {
   if (ph == 0) d.latch(duty);
-  return d.advance_c(duty, ph);
+  return d.advance(duty, ph);
 }
 
 // Position in its PWM period of the channel before one at position ph: the periods of consecutive channels start
@@ -30,19 +25,18 @@ inline uint16_t phase_before(uint16_t ph) {
 // Steps the coil drivers of channel state s one tick at position ph of its PWM period (the exhaust one when
 // pairs: exhaust valves fitted); returns the supply coil (bit 0), the exhaust coil (bit 1) and whether the
 // channel wants supply air (bit 2).
-inline uint8_t drive_c(State& s, bool pairs, uint16_t ph) {
-  using namespace proto;
-  const uint8_t mode = s.mode;
-  const int16_t out = mode == Mode::VENT ? 0 : s.pid.out;
-  uint8_t r = step_c(s.supply, out <= 0 ? 0 : (uint16_t)out, ph) ? 1 : 0;
+__attribute__((always_inline)) inline uint8_t drive(State& s, bool pairs, uint16_t ph) {
+  const uint8_t f = s.flags;
+  const int16_t out = (f & VENTED) ? 0 : s.pid.out;
+  uint8_t r = step(s.supply, out <= 0 ? 0 : (uint16_t)out, ph) ? 1 : 0;
   if (pairs) {
     uint16_t exhaust_duty = 0;  // energised fraction of the exhaust coil (energised = sealed)
-    if (mode == Mode::DUTY || mode == Mode::POT_DUTY) {
+    if (f & OPEN_LOOP) {
       exhaust_duty = s.supply.open() ? valve::DUTY_FULL : 0;  // open loop: the pair behaves like one 3/2 valve
-    } else if (mode != Mode::VENT) {
+    } else if (!(f & VENTED)) {
       exhaust_duty = (uint16_t)(valve::DUTY_FULL - (out < 0 ? (uint16_t)(-out) : 0));
     }
-    if (step_c(s.exhaust, exhaust_duty, ph)) r |= 2;
+    if (step(s.exhaust, exhaust_duty, ph)) r |= 2;
   }
   if (s.supply.open() || out > 0) r |= 4;
   return r;
@@ -51,21 +45,16 @@ inline uint8_t drive_c(State& s, bool pairs, uint16_t ph) {
 // The coils of channels st[0..n-1] (n >= 1) for one tick, the last channel first (at the shared phase, each
 // channel before it stagger ticks behind): the supply coils (bit c for channel c), the exhaust coils << 8 and, in
 // bit 16, whether any channel wants supply air.
-inline uint32_t drive_all_c(State* st, uint8_t n, bool pairs) {
+inline uint32_t drive_all(State* st, uint8_t n, bool pairs) {
   uint8_t supply = 0, exhaust = 0, coils = 0;
   uint16_t ph = valve::detail::phase;
   for (State* p = st + n; p != st; ph = phase_before(ph)) {
-    uint8_t r = drive_c(*--p, pairs, ph);
+    uint8_t r = drive(*--p, pairs, ph);
     supply = (uint8_t)((supply << 1) | (r & 1));
     exhaust = (uint8_t)((exhaust << 1) | ((r >> 1) & 1));
     coils |= r;
   }
   return supply | (uint32_t)exhaust << 8 | (coils & 4 ? 1UL << 16 : 0);
 }
-
-#if SG_ASM_KERNELS
-// drive_all_c hand-written for the AVR (one call for every channel).
-uint32_t drive_all_avr(State* st, uint8_t n, bool pairs);
-#endif
 
 }  // namespace channel

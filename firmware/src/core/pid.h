@@ -1,11 +1,9 @@
-// PID pressure controller in fixed point, run by the 1 kHz tick in the sensor's count domain: P on error, I with
-// clamping anti-windup, D on measurement, setpoint feed-forward. Inputs are Q6 ADC counts (int16), the output
+// PID pressure controller in fixed point, run at the control rate (cfg::CONTROL_HZ) in the sensor's count domain:
+// P on error, I with clamping anti-windup, D on measurement, setpoint feed-forward. Inputs are Q6 ADC counts (int16), the output
 // sum is duty units in Q14. Every product is one 16x16->32-bit multiply; gains are a 16-bit mantissa with a
 // byte-aligned scale (a shift by a multiple of 8: byte moves, no shift loops), converted once by make().
 #pragma once
 #include <stdint.h>
-
-#include "config.h"
 
 #include "mul16.h"
 
@@ -18,20 +16,20 @@ constexpr uint8_t KP = 0, KI = 1, KD = 2, KFF = 3;
 
 // Gains in duty Q14 per Q6 count: value of gain i = m[i] * 2^(8 * s[i] - 8).
 struct Gains {
-  uint16_t m[4];  // kp (per count of error), ki (per count per tick), kd (per count of change per tick), kff
+  uint16_t m[4];  // kp (per count of error), ki (per count per update), kd (per count of change per update), kff
   uint8_t s[4];   // scale code 0..3 of each (a byte each: no unpacking in the tick)
 };
 
 // Gains from the SI settings: kp [1/Pa], ki [1/(Pa s)], kd [s/Pa], kff [1/Pa]; pa_per_count = pascals per Q6
-// count of the channel's sensor; dt = tick period [s].
+// count of the channel's sensor; dt = control period [s].
 Gains make(float kp, float ki, float kd, float kff, float pa_per_count, float dt);
 // Value of one gain (duty Q14 per unit), for tests and documentation.
 float value(const Gains& g, uint8_t i);
-// Inline below (the tick runs them for every channel every 1 ms):
+// Inline below (the control update of one channel runs them):
 // e * gain with e's sign, saturated at +-TERM_MAX (scale s = 0..3) -- mul_sat(e, m, s);
 // a * gain for a non-negative input, saturated at TERM_MAX -- mul_sat_u(a, m, s);
-// One update. e = setpoint - measurement (Q6 counts, saturated), dy = change of the filtered reading in the last
-// tick (Q6 counts; used when derivative is true, i.e. not on the first step), ff = setpoint above 0 Pa (Q6 counts).
+// One update. e = setpoint - measurement (Q6 counts, saturated), dy = change of the filtered reading since the last
+// update (Q6 counts; used when derivative is true, i.e. not on the first step), ff = setpoint above 0 Pa (Q6 counts).
 // integral: duty Q14, kept inside the output range. Output 0..FULL, or -FULL..FULL with bidirectional.
 
 // Saturates p at +-TERM_MAX (2^28): |p| < 2^28 exactly when the top byte is -16..15, one 8-bit compare each way.
@@ -83,12 +81,13 @@ __attribute__((always_inline)) inline int16_t step(int32_t& integral, const Gain
   return (int16_t)(((uint16_t)(r >> 16) << 2) | ((uint8_t)(r >> 8) >> 6));
 }
 
-// One controller: its state and its constants, in the layout update_avr reads.
+// One controller: its state and its constants.
 struct Loop {
   int32_t integral;  // duty Q14, kept inside the output range
   int16_t out;       // last output, duty units (-FULL..FULL)
   Gains gains;
   uint16_t zero;     // count of 0 Pa: feed-forward acts on the setpoint above it
+  uint16_t y_last;   // filtered reading at the last update (derivative on measurement)
   uint8_t flags;     // DERIVATIVE (set by every update: not on the first), BIDIRECTIONAL (output -FULL..FULL)
 };
 
@@ -104,27 +103,14 @@ inline int16_t diff_sat16(uint16_t a, uint16_t b) {
 
 constexpr uint8_t DERIVATIVE = 1, BIDIRECTIONAL = 2;  // update() flags
 
-// One update of loop l towards count sp from the filtered reading y (dy: its change in the last tick), with
-// feed-forward on the setpoint above l.zero; the next one uses the derivative. The reference: the native builds
-// run it; the AVR runs update_avr (avr/pid_update.cpp), the same arithmetic.
-inline void update_c(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
+// One update of loop l towards count sp from the filtered reading y, with the derivative on the change of y since
+// the last update (not on the first) and feed-forward on the setpoint above l.zero.
+inline void update(Loop& l, uint16_t sp, uint16_t y) {
   uint16_t ff = sp > l.zero ? (uint16_t)(sp - l.zero) : 0;
+  int16_t dy = diff_sat16(y, l.y_last);
+  l.y_last = y;
   l.out = step(l.integral, l.gains, diff_sat16(sp, y), dy, ff, l.flags & DERIVATIVE, l.flags & BIDIRECTIONAL);
   l.flags |= DERIVATIVE;
-}
-
-#if SG_ASM_KERNELS
-// update_c hand-written for the AVR (its arguments all travel in call-used registers).
-void update_avr(Loop* l, uint16_t sp, uint16_t y, int16_t dy);
-#endif
-
-// One update of loop l (see update_c).
-__attribute__((always_inline)) inline void update(Loop& l, uint16_t sp, uint16_t y, int16_t dy) {
-#if SG_ASM_KERNELS
-  update_avr(&l, sp, y, dy);
-#else
-  update_c(l, sp, y, dy);
-#endif
 }
 
 }  // namespace pid

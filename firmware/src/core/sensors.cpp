@@ -104,7 +104,7 @@ void configure() {
 // Forgets the filter state.
 void reset() {
   primed = false;
-  for (uint8_t s = 0; s < N; ++s) hot[s].rail = 0, hot[s].dy = 0;
+  for (uint8_t s = 0; s < N; ++s) hot[s].rail = 0;
 }
 
 // Samples and filters every sensor (sensor_filter.h: y += (x - y) * alpha in Q14, rail counters).
@@ -114,7 +114,7 @@ __attribute__((noinline)) void tick() {
   static uint16_t raw[N > N_INPUTS ? N : N_INPUTS];  // static: no stack frame in the tick
   platform::adc_raw_block(raw, N_INPUTS);  // one interrupt-disable for every input, not one per sensor
   if (adc_input(SUPPLY) != SUPPLY) raw[SUPPLY] = raw[adc_input(SUPPLY)];  // sensor s reads raw[s]
-  filter(hot, raw, N, a, prime, raw_low, raw_high);
+  filter(hot, raw, N, a, raw_low, raw_high);
   primed = true;
 }
 

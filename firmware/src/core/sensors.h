@@ -31,15 +31,12 @@ namespace detail {
 // What the tick reads of one sensor (sensors.cpp owns it; the accessors below are inline for the tick).
 struct Hot {
   Filtered y;    // filtered reading, Q14 counts
-  int16_t dy;    // change of the reading in the last tick, Q6 counts
   uint8_t rail;  // ticks at a rail (saturating, bits 0..6) | bit 7: at the high rail
 };
 extern Hot hot[cfg::CHANNELS + 1];
 }  // namespace detail
 // Filtered reading of channel ch (or SUPPLY) in Q6 ADC counts.
 inline uint16_t count(uint8_t s) { return (uint16_t)(detail::hot[s].y >> 8); }
-// Change of channel ch's filtered reading in the last tick (Q6 counts).
-inline int16_t delta(uint8_t ch) { return detail::hot[ch].dy; }
 // Count (Q6, clamped) of 0 Pa on sensor s: the lowest setpoint.
 uint16_t zero_count(uint8_t s);
 // Count (Q6, clamped) that corresponds to pressure pa on sensor s (float; outside the tick).

@@ -69,16 +69,14 @@ class Driver {
   void reset();
   // One tick with the demanded energised fraction duty (0..DUTY_FULL) at position ph of the coil's PWM period,
   // after the period's on-time is latched; returns the coil drive (a tick is latch at the period start, then
-  // this: channel::step_c; the AVR runs every coil in channel::drive_all_avr, the same hand-written, checked by
-  // firmware/tools/kernel_check).
-  inline bool advance_c(uint16_t duty, uint16_t ph);
+  // this: channel::step).
+  inline bool advance(uint16_t duty, uint16_t ph);
   // Latches the on-time of the period starting now.
   void latch(uint16_t duty);
   // True while the valve is (logically) open, regardless of hit-and-hold chopping.
   bool open() const { return on_; }
 
  private:
-  // (avr/coil_drive.cpp reads these at fixed offsets.)
   uint16_t on_ticks_;   // on-time of the current period
   uint8_t hold_acc_;    // hold-duty accumulator (sigma-delta, 0..255)
   uint8_t since_;       // ticks since the last transition (saturates at 127 > min_pulse, hit)
@@ -87,7 +85,7 @@ class Driver {
 
 // The coil state machine for one tick: 0 and full duty act at once, anything else follows the latched on-time;
 // no transition before min_pulse ticks; hit-and-hold chops the hold duty by a first-order sigma-delta.
-inline bool Driver::advance_c(uint16_t duty, uint16_t ph) {
+inline bool Driver::advance(uint16_t duty, uint16_t ph) {
   const Timing& t = detail::t;
   bool want = duty == 0 ? false : duty >= DUTY_FULL ? true : ph < on_ticks_;
   uint8_t since = since_;

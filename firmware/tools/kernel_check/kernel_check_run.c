@@ -24,7 +24,7 @@ int main(int argc, char **argv) {
 		if (avr->data[0x4B] == 0xA5) break;  /* GPIOR2 */
 	}
 	unsigned bad = avr->data[0x4A];         /* GPIOR1 */
-	printf("kernel_check: %u mismatching cases (of 30000 PID updates, 20000 filter ticks, 20000 rate-limited PID steps, 20000 trajectory steps, 10000 ticks of 1..4 channels' coils) after %llu cycles\n", bad,
+	printf("kernel_check: %u mismatching cases (of 100000 operand pairs x 3 multiplies) after %llu cycles\n", bad,
 	       (unsigned long long)avr->cycle);
 	return bad ? 1 : 0;
 }

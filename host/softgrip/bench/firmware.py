@@ -1,16 +1,20 @@
 """Firmware budgets and link figures: flash and static RAM of the AVR build against 32 KB / 2 KB, frame-parser
 fuzz throughput over >= 10^6 random and mutated frames (and that no unverified frame was acted on), and the
 telemetry frame size on the wire at 4 channels with the resulting maximum frame rate at 250000 Bd, and the
-control-tick cycles of the AVR build in simavr (GPIOR0 marker) in two states: 4 channels in PID tracking a
-setpoint with telemetry at 500 Hz, and 4 channels playing 64-point trajectories (segment changes on the same tick)
-with telemetry at 500 Hz. The lossless telemetry rate comes from the emulator's bench module."""
+tick cycles of the AVR build in simavr (GPIOR0 marker) in four scenarios: 4 channels in PID tracking a setpoint
+and 4 channels playing 64-point trajectories, each with the default settings and with the heaviest paths, all
+with telemetry at 500 Hz; and the stack's high-water mark over those runs (painted RAM read in simavr:
+firmware/tools/stack_watch.c) with the margin it leaves. The lossless telemetry rate comes from the emulator's
+bench module."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
 import shutil
 import subprocess
+import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -21,10 +25,15 @@ FIRMWARE = ROOT / "firmware"
 ELF = ROOT / "build" / "firmware" / "softgrip-mega2560.elf"
 FLASH_BUDGET = 32 * 1024
 RAM_BUDGET = 2 * 1024
+SRAM_BYTES = 8 * 1024           # the ATmega2560's internal SRAM, 0x0200..0x21FF
+SRAM_END = 0x21FF
 FUZZ_FRAMES = 1_000_000
 BAUD = 250_000
 TICK_PERIOD = 16_000          # cycles of the 1 kHz tick at 16 MHz
 TICK_BUDGET = TICK_PERIOD // 4
+STACK_WATCH = ROOT / "build" / "stack-watch"
+STACK_WATCH_SRC = FIRMWARE / "tools" / "stack_watch.c"
+HARNESS_DIR = ROOT / "host" / "softgrip" / "emulator" / "harness"
 
 
 # Sources of the native test program: the portable core plus firmware/test.
@@ -97,6 +106,28 @@ def case_notes(binary: Path, case: str) -> dict[str, float]:
     return {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", r.stdout)}
 
 
+# Builds firmware/tools/stack_watch.c (the simavr harness that reads the stack's high-water mark) when stale.
+def build_stack_watch() -> Path:
+    srcs = [STACK_WATCH_SRC, HARNESS_DIR / "avr_harness.c", HARNESS_DIR / "lockstep.h"]
+    if STACK_WATCH.exists() and STACK_WATCH.stat().st_mtime >= max(p.stat().st_mtime for p in srcs):
+        return STACK_WATCH
+    flags = subprocess.run(["pkg-config", "--cflags", "--libs", "simavr"], capture_output=True, text=True).stdout.split()
+    STACK_WATCH.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run([shutil.which("cc") or "gcc", "-O2", "-std=gnu11", "-o", str(STACK_WATCH), str(STACK_WATCH_SRC),
+                    f"-I{HARNESS_DIR}", *(flags or ["-I/usr/include/simavr", "-lsimavr"])], check=True)
+    return STACK_WATCH
+
+
+# Address of an ELF symbol in the AVR data space (avr-nm gives it with the 0x800000 data offset).
+def data_symbol(elf: Path, name: str) -> int:
+    out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[2] == name:
+            return int(parts[0], 16) & 0xFFFF
+    raise RuntimeError(f"{name} not in {elf}")
+
+
 # Mean and worst control-tick cycles over `seconds` of emulated time (simavr's GPIOR0 instrument). With dev, the
 # host queries STATUS back to back meanwhile (a command stream: received bytes land in the ticks).
 def _tick_window(emu, seconds: float, dev=None) -> tuple[float, int]:
@@ -118,6 +149,26 @@ def _tick_window(emu, seconds: float, dev=None) -> tuple[float, int]:
 # non-zero (kp, ki, kd, kff), the setpoint rate limit on, hit-and-hold on (hold duty chopped every tick); the
 # host streams STATUS queries through both windows.
 HEAVY_SETTINGS = {"kd": 2.0e-8, "kff": 1.0e-6, "rate_limit": 5.0e3, "hit_time": 0.005, "hold_duty": 0.5}
+
+
+# Runs the avr backend's boards in the stack_watch harness while the block runs: each writes the lowest address
+# the stack of image elf reached to out when it shuts down.
+@contextlib.contextmanager
+def stack_watch(elf: Path, out: Path):
+    from ..emulator import backends
+    saved = backends.AVR_HARNESS, {k: os.environ.get(k) for k in ("SG_STACK_FROM", "SG_STACK_OUT")}
+    backends.AVR_HARNESS = build_stack_watch()
+    os.environ["SG_STACK_FROM"] = f"{data_symbol(elf, '__heap_start'):x}"
+    os.environ["SG_STACK_OUT"] = str(out)
+    try:
+        yield
+    finally:
+        backends.AVR_HARNESS = saved[0]
+        for key, value in saved[1].items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 # Tick cycles of the AVR build with the plant: PID on 4 channels, then trajectories on 4 channels, telemetry 500 Hz.
@@ -150,6 +201,12 @@ def tick_cycles(seconds: float = 3.0, heavy: bool = False, firmware: Path | None
     return out
 
 
+# Lowest stack address written to path by stack_watch (the file's "low" line).
+def read_stack_low(path: Path) -> int:
+    fields = dict(line.split() for line in path.read_text().splitlines() if line.strip())
+    return int(fields["low"], 16)
+
+
 def run() -> list[Figure]:
     figs = []
     sizes = avr_sizes(build_firmware())
@@ -179,8 +236,14 @@ def run() -> list[Figure]:
     from ..emulator.backends import simavr_available
     if simavr_available():
         heavy_label = "heaviest paths"  # HEAVY_SETTINGS on the hold rig
+        elf = ELF
+        lows = []
         for heavy in (False, True):
-            tc = tick_cycles(heavy=heavy)
+            with tempfile.TemporaryDirectory() as tmp:
+                mark = Path(tmp) / "stack"
+                with stack_watch(elf, mark):
+                    tc = tick_cycles(heavy=heavy, firmware=elf)
+                lows.append(read_stack_low(mark))
             extra = f", {heavy_label}" if heavy else ""
             for key, label in (("pid", "4 ch PID tracking 30 kPa"), ("trajectory", "4 ch 64-point trajectories")):
                 label = f"{label}{extra} + telemetry 500 Hz"
@@ -195,4 +258,12 @@ def run() -> list[Figure]:
             figs.append(Figure(f"STATUS tick_max after both states{extra}", int(tc["status_tick_max"][0]), "cycles",
                                f"<= {TICK_BUDGET}", tc["status_tick_max"][0] <= TICK_BUDGET,
                                note="the firmware's own TCNT1 measurement (includes boot and set-up ticks)"))
+        heap, ramend = data_symbol(elf, "__heap_start"), SRAM_END
+        stack = ramend + 1 - min(lows)
+        margin = min(lows) - heap
+        figs.append(Figure("stack high-water mark (simavr, painted RAM), all four scenarios", stack, "B",
+                           note=f"static RAM {sizes['ram']} B + stack {stack} B = {sizes['ram'] + stack} B"))
+        figs.append(Figure("stack margin: RAM never reached between the static data and the stack", margin, "B",
+                           "> 0", margin > 0, note=f"of the ATmega2560's {SRAM_BYTES} B; the stack grows down from "
+                           f"0x{ramend:04X} to 0x{min(lows):04X}, the static data end at 0x{heap:04X}"))
     return figs

@@ -254,6 +254,14 @@ def gen_py(schema: dict) -> str:
           f"{float(v['default'])!r}, {float(v['min'])!r}, {float(v['max'])!r}, {v['doc']!r}),")
     w("}")
     w("SETTINGS_BY_ID = {s.id: s for s in SETTINGS.values()}")
+    w("# Every setting's default (SI units), the one table the host reads defaults from (the firmware's flash table is")
+    w("# generated from the same schema entry).")
+    w("SETTING_DEFAULTS = {")
+    for k, v in settings(schema):
+        w(f"    {k!r}: {float(v['default'])!r},")
+    w("}")
+    w("# The settings that exist once per channel (the others are global).")
+    w("PER_CHANNEL_SETTINGS = frozenset({" + ", ".join(repr(k) for k, v in settings(schema) if v["per_channel"]) + "})")
     return "\n".join(L) + "\n"
 
 

@@ -100,6 +100,25 @@ void set_mode(uint8_t ch, uint8_t m) {
   d.configure(s);
 }
 
+// Number of modes.
+uint8_t mode_count() { return MODE_COUNT; }
+
+// SET_MODE's check of mode m on channel ch.
+uint8_t selectable(uint8_t ch, uint8_t m) {
+  const ModeOps d = mode_of(m);
+  return d.selectable ? d.selectable(ch) : (uint8_t)Status::OK;
+}
+
+// SET_MODE: mode m on channel ch.
+void select(uint8_t ch, uint8_t m) {
+  const ModeOps d = mode_of(m);
+  if (d.select) {
+    d.select(ch);
+  } else {
+    set_mode(ch, m);
+  }
+}
+
 // Forces VENT.
 void force_vent(uint8_t ch) { set_mode(ch, Mode::VENT); }
 

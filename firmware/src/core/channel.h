@@ -19,6 +19,12 @@ uint8_t mode(uint8_t ch);
 // Switches mode (modes.h: the descriptor's entry on a change, its constants every time); PID/BANGBANG keep the
 // last setpoint (use start_trajectory() for TRAJECTORY).
 void set_mode(uint8_t ch, uint8_t mode);
+// Number of modes (proto::Mode numbers 0..mode_count() - 1).
+uint8_t mode_count();
+// SET_MODE's check: whether channel ch may be switched to mode m (a proto::Status).
+uint8_t selectable(uint8_t ch, uint8_t m);
+// SET_MODE: switches channel ch to mode m the way the mode is selected by number (TRAJECTORY: plays it once).
+void select(uint8_t ch, uint8_t m);
 // PID to pressure pa (clipped to [0, p_max]; the clip is flagged).
 void set_pressure(uint8_t ch, float pa);
 // Open-loop duty 0..10000.

@@ -67,21 +67,16 @@ static uint8_t on_set_mode(const link::Frame& f) {
   SetModeMsg m{};
   if (!decode(f.payload, f.len, m)) return Status::BAD_LENGTH;
   if (!valid_channel(m.channel, true)) return Status::BAD_CHANNEL;
-  if (m.mode > Mode::POT_DUTY) return Status::OUT_OF_RANGE;
+  if (m.mode >= channel::mode_count()) return Status::OUT_OF_RANGE;
   if (m.mode != Mode::VENT) {
     uint8_t st = check_active(m.channel);
     if (st != OK) return st;
-    if (m.mode == Mode::TRAJECTORY)
-      for (uint8_t c = first(m.channel); c < last(m.channel); ++c)
-        if (!trajectory::startable(c)) return Status::TRAJECTORY_INVALID;
-  }
-  for (uint8_t c = first(m.channel); c < last(m.channel); ++c) {
-    if (m.mode == Mode::TRAJECTORY) {
-      channel::start_trajectory(c, 1);
-    } else {
-      channel::set_mode(c, m.mode);
+    for (uint8_t c = first(m.channel); c < last(m.channel); ++c) {
+      st = channel::selectable(c, m.mode);
+      if (st != OK) return st;
     }
   }
+  for (uint8_t c = first(m.channel); c < last(m.channel); ++c) channel::select(c, m.mode);
   return OK;
 }
 

@@ -46,6 +46,8 @@ static void bangbang_update(State& s, uint16_t y, uint8_t) {
 // The commanded setpoint.
 static int32_t bangbang_setpoint(const State& s) { return s.target_pa * 256; }
 
-extern const ModeOps BANGBANG_MODE SG_FLASH = {bangbang_enter, bangbang_configure, bangbang_update, bangbang_setpoint, 0};
+// bangbang: enter, configure, update, setpoint_q8, selectable, select, flags (modes.h).
+extern const ModeOps BANGBANG_MODE SG_FLASH = {
+    bangbang_enter, bangbang_configure, bangbang_update, bangbang_setpoint, nullptr, nullptr, 0};
 
 }  // namespace channel

@@ -14,6 +14,8 @@ void set_duty(uint8_t ch, uint16_t duty) {
 // The output holds the commanded duty.
 static void duty_update(State&, uint16_t, uint8_t) {}
 
-extern const ModeOps DUTY_MODE SG_FLASH = {no_op, no_op, duty_update, no_setpoint, OPEN_LOOP};
+// duty: enter, configure, update, setpoint_q8, selectable, select, flags (modes.h).
+extern const ModeOps DUTY_MODE SG_FLASH = {
+    no_op, no_op, duty_update, no_setpoint, nullptr, nullptr, OPEN_LOOP};
 
 }  // namespace channel

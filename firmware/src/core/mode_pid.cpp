@@ -51,6 +51,8 @@ static int32_t pid_setpoint(const State& s) {
   return s.sp == (uint32_t)s.target << 16 ? s.target_pa * 256 : sp_q8(s);
 }
 
-extern const ModeOps PID_MODE SG_FLASH = {no_op, pid_configure, pid_update, pid_setpoint, 0};
+// pid: enter, configure, update, setpoint_q8, selectable, select, flags (modes.h).
+extern const ModeOps PID_MODE SG_FLASH = {
+    no_op, pid_configure, pid_update, pid_setpoint, nullptr, nullptr, 0};
 
 }  // namespace channel

@@ -53,6 +53,16 @@ static int32_t trajectory_setpoint(const State& s) {
   return sp_q8(s);
 }
 
-extern const ModeOps TRAJECTORY_MODE SG_FLASH = {no_op, no_op, trajectory_update, trajectory_setpoint, 0};
+// SET_MODE TRAJECTORY needs a loaded profile (at least one point and a duration > 0).
+static uint8_t trajectory_selectable(uint8_t ch) {
+  return trajectory::startable(ch) ? proto::Status::OK : proto::Status::TRAJECTORY_INVALID;
+}
+
+// SET_MODE TRAJECTORY plays the loaded profile once.
+static void trajectory_select(uint8_t ch) { start_trajectory(ch, 1); }
+
+// trajectory: enter, configure, update, setpoint_q8, selectable, select, flags (modes.h).
+extern const ModeOps TRAJECTORY_MODE SG_FLASH = {
+    no_op, no_op, trajectory_update, trajectory_setpoint, trajectory_selectable, trajectory_select, 0};
 
 }  // namespace channel

@@ -11,6 +11,8 @@ static void vent_enter(State& s) { s.pid.out = 0; }
 // Output 0 (also after a fault forced the mode).
 static void vent_update(State& s, uint16_t, uint8_t) { s.pid.out = 0; }
 
-extern const ModeOps VENT_MODE SG_FLASH = {vent_enter, no_op, vent_update, no_setpoint, VENTED};
+// vent: enter, configure, update, setpoint_q8, selectable, select, flags (modes.h).
+extern const ModeOps VENT_MODE SG_FLASH = {
+    vent_enter, no_op, vent_update, no_setpoint, nullptr, nullptr, VENTED};
 
 }  // namespace channel

@@ -18,6 +18,10 @@ struct ModeOps {
   void (*update)(State& s, uint16_t y, uint8_t ticks);
   // The active setpoint in Pa Q8 (0 in open-loop modes).
   int32_t (*setpoint_q8)(const State& s);
+  // SET_MODE: whether channel ch may be switched to the mode (a proto::Status; nullptr: always OK) and how it is
+  // (nullptr: set_mode).
+  uint8_t (*selectable)(uint8_t ch);
+  void (*select)(uint8_t ch);
   uint8_t flags;  // OPEN_LOOP, VENTED (channel_state.h)
 };
 

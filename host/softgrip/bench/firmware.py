@@ -250,7 +250,8 @@ def run() -> list[Figure]:
                 mean, worst = tc[key]
                 figs.append(Figure(f"control tick mean, {label}", round(mean), "cycles", f"<= {TICK_BUDGET}",
                                    mean <= TICK_BUDGET, note=f"{100 * mean / TICK_PERIOD:.1f} % of the 16000-cycle "
-                                   "tick; simavr GPIOR0 marker, sensors -> control -> valve PWM every channel every 1 ms"))
+                                   "tick; simavr GPIOR0 marker: every sensor, safety and every coil each tick, one "
+                                   "channel's control update a tick (250 Hz each)"))
                 how = ("; kp ki kd kff + rate limit, 2/2 pairs, hit-and-hold, supply sensor, STATUS queries back to "
                        "back" if heavy else "")
                 figs.append(Figure(f"control tick worst, {label}", worst, "cycles", f"<= {TICK_BUDGET}",

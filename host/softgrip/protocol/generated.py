@@ -128,3 +128,38 @@ SETTINGS = {
     'pump_duty': SettingSpec('pump_duty', 28, False, '1', 1.0, 0.0, 1.0, 'Pump MOSFET PWM duty while the pump runs.'),
 }
 SETTINGS_BY_ID = {s.id: s for s in SETTINGS.values()}
+# Every setting's default (SI units), the one table the host reads defaults from (the firmware's flash table is
+# generated from the same schema entry).
+SETTING_DEFAULTS = {
+    'sensor_zero': 0.04,
+    'sensor_slope': 1.2858e-06,
+    'cal_offset': 0.0,
+    'cal_gain': 1.0,
+    'p_max': 550000.0,
+    'p_trip': 620000.0,
+    'kp': 2e-05,
+    'ki': 0.0002,
+    'kd': 0.0,
+    'kff': 0.0,
+    'rate_limit': 0.0,
+    'band': 5000.0,
+    'pwm_hz': 20.0,
+    'min_pulse': 0.004,
+    'hit_time': 0.0,
+    'hold_duty': 1.0,
+    'link_timeout': 0.5,
+    'trip_time': 0.05,
+    'sensor_low': 0.01,
+    'sensor_high': 0.985,
+    'supply_on': 400000.0,
+    'supply_off': 550000.0,
+    'supply_fitted': 0.0,
+    'exhaust_valve': 0.0,
+    'filter_tau': 0.002,
+    'pump_idle': 2.0,
+    'supply_zero': 0.04,
+    'supply_slope': 1.2858e-06,
+    'pump_duty': 1.0,
+}
+# The settings that exist once per channel (the others are global).
+PER_CHANNEL_SETTINGS = frozenset({'sensor_zero', 'sensor_slope', 'cal_offset', 'cal_gain', 'p_max', 'p_trip', 'kp', 'ki', 'kd', 'kff', 'rate_limit', 'band'})

@@ -2,6 +2,7 @@
 #include "avr/board.h"
 #include "core/app.h"
 
+// Boot, then the main loop: every pending tick, then the main-loop work.
 int main() {
   board::init();
   app::init(board::reset_cause());

@@ -13,6 +13,7 @@ static_assert(SG_UART_RX_SIZE >= 2 && SG_UART_RX_SIZE <= 256, "rx ring: 2..256 b
 static_assert(SG_UART_TX_SIZE >= 2 && SG_UART_TX_SIZE <= 256, "tx ring: 2..256 bytes");
 // Ring index after i (any ring size: a compare instead of a mask).
 static inline uint8_t next_rx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_RX_SIZE ? 0 : i + 1); }
+// Transmit-ring index after i (as next_rx).
 static inline uint8_t next_tx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_TX_SIZE ? 0 : i + 1); }
 static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL);
 

@@ -40,6 +40,7 @@ void reset_all() {
     s.exhaust.reset();
     s.mode = Mode::VENT;
     s.flags = VENTED;
+    s.update = mode_of(Mode::VENT).update;
     s.pid.flags = pairs ? pid::BIDIRECTIONAL : 0;
     s.ch = c;
   }
@@ -95,6 +96,7 @@ void set_mode(uint8_t ch, uint8_t m) {
     s.pid.flags &= (uint8_t)~pid::DERIVATIVE;  // also restarts the rate limiter from the measured pressure
     s.mode = m;
     s.flags = (uint8_t)((s.flags & ~DRIVE_FLAGS) | d.flags);
+    s.update = d.update;
     d.enter(s);
   }
   d.configure(s);
@@ -130,7 +132,7 @@ __attribute__((noinline)) bool tick() {
     State& s = st[c];
     const uint8_t ticks = (uint8_t)(now - s.stamp);
     s.stamp = now;
-    mode_of(s.mode).update(s, sensors::count(c), ticks);
+    s.update(s, sensors::count(c), ticks);
   }
   valve::begin_tick();
   const uint32_t r = drive_all(st, cfg::CHANNELS, pairs);

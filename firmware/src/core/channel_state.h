@@ -33,6 +33,7 @@ struct State {
   uint8_t mode;
   uint8_t flags;
   uint8_t stamp;        // tick number (low byte) of the last control update
+  void (*update)(State& s, uint16_t y, uint8_t ticks);  // the mode's control update (its descriptor's, cached)
   uint16_t target;      // commanded setpoint (PID, BANGBANG) in Q6 counts
   uint16_t p_max;       // count of p_max
   uint16_t zero;        // count of 0 Pa (the lowest setpoint)

@@ -28,8 +28,9 @@ typedef uint8_t (*Handler)(const link::Frame& f);
 static bool valid_channel(uint8_t ch, bool allow_all) {
   return ch < cfg::CHANNELS || (allow_all && ch == CHANNEL_ALL);
 }
-// First and one-past-last channel addressed by ch (CHANNEL_ALL = every channel).
+// First channel addressed by ch (CHANNEL_ALL = every channel).
 static uint8_t first(uint8_t ch) { return ch == CHANNEL_ALL ? 0 : ch; }
+// One past the last channel addressed by ch.
 static uint8_t last(uint8_t ch) { return ch == CHANNEL_ALL ? cfg::CHANNELS : (uint8_t)(ch + 1); }
 
 // Status for a channel command that would leave VENT on the addressed channels.
@@ -256,9 +257,10 @@ void send_identify() {
   link::send(MSG_IDENTIFY, out, encode(m, out));
 }
 
-// Every command must fit the receive buffer.
+// Every command must fit the receive buffer: the largest of the lengths (one argument: itself).
 static constexpr uint8_t longest(uint8_t a) { return a; }
 template <typename... T>
+// The largest of its arguments.
 static constexpr uint8_t longest(uint8_t a, T... rest) { return a > longest(rest...) ? a : longest(rest...); }
 static_assert(longest(IDENTIFY_REQUEST_LEN, HEARTBEAT_LEN, SESSION_LEN, SET_MODE_LEN, SET_PRESSURE_LEN, SET_DUTY_LEN,
                       SET_BANGBANG_LEN, TRAJECTORY_CLEAR_LEN, TRAJECTORY_POINT_LEN, TRAJECTORY_START_LEN, ESTOP_LEN,

@@ -9,6 +9,7 @@ namespace safety {
 
 using namespace proto;
 
+// Mask of fault bit b.
 static constexpr uint16_t bit(uint8_t b) { return (uint16_t)(1u << b); }
 static constexpr uint16_t LATCH = bit(Fault::LINK_LOST) | bit(Fault::ESTOP_INPUT) | bit(Fault::ESTOP_COMMAND) |
                                   bit(Fault::OVERPRESSURE);

@@ -75,6 +75,7 @@ static int32_t increment(uint16_t c0, uint16_t c1, uint16_t dt) {
 
 // The current segment of p.
 static inline Seg& now(Play& p) { return p.s[p.cur]; }
+// The current segment of p (read only).
 static inline const Seg& now(const Play& p) { return p.s[p.cur]; }
 
 // Enters segment seg from count c0 (point `from`), el ticks already into it; end = count of point seg.

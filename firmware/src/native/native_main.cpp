@@ -51,7 +51,9 @@ void put(const void* p, size_t n) {
   const uint8_t* b = static_cast<const uint8_t*>(p);
   out.insert(out.end(), b, b + n);
 }
+// Appends one byte.
 void put8(uint8_t v) { out.push_back(v); }
+// Appends a little-endian integer of n bytes.
 void put_le(uint64_t v, int n) {
   for (int i = 0; i < n; i++) put8((uint8_t)(v >> (8 * i)));
 }
@@ -83,6 +85,7 @@ void update_adc() {
 }
 }  // namespace
 
+// Emits a port write event ('P': cycle, port letter, value).
 void emit_port(char port, uint8_t value) {
   flush_tx();
   put8('P');
@@ -91,6 +94,7 @@ void emit_port(char port, uint8_t value) {
   put8(value);
 }
 
+// Emits a pump duty event ('M': cycle, duty in 1/65535).
 void emit_pump(uint8_t duty255) {
   flush_tx();
   put8('M');
@@ -98,6 +102,7 @@ void emit_pump(uint8_t duty255) {
   put_le((uint64_t)duty255 * 65535u / 255u, 2);
 }
 
+// Queues n bytes for the UART, or nothing when they do not all fit.
 bool tx_push(const uint8_t* data, uint8_t n) {
   if ((uint16_t)(cfg::UART_TX_SIZE - tx_count) < n) return false;
   for (uint8_t i = 0; i < n; i++) {
@@ -107,8 +112,10 @@ bool tx_push(const uint8_t* data, uint8_t n) {
   return true;
 }
 
+// Free bytes in the transmit queue.
 uint16_t tx_free() { return (uint16_t)(cfg::UART_TX_SIZE - tx_count); }
 
+// Takes one received byte if there is one.
 bool rx_pop(uint8_t& b) {
   if (!rx_count) return false;
   b = rxq[rx_head];
@@ -117,10 +124,12 @@ bool rx_pop(uint8_t& b) {
   return true;
 }
 
+// Reads n bytes of the emulated EEPROM (0xFF beyond its end).
 void eeprom_read(uint16_t addr, uint8_t* dst, uint16_t n) {
   for (uint16_t i = 0; i < n; i++) dst[i] = (uint32_t)addr + i < EEPROM_BYTES ? eeprom[addr + i] : 0xFF;
 }
 
+// Writes n bytes of the emulated EEPROM and its backing file.
 void eeprom_write(uint16_t addr, const uint8_t* src, uint16_t n) {
   for (uint16_t i = 0; i < n && (uint32_t)addr + i < EEPROM_BYTES; i++) eeprom[addr + i] = src[i];
   if (eeprom_fd >= 0 && addr < EEPROM_BYTES) {
@@ -188,6 +197,7 @@ void read_exact(void* p, size_t n) {
     n -= (size_t)r;
   }
 }
+// Reads a little-endian integer of n bytes from stdin.
 uint64_t read_le(int n) {
   uint8_t b[8];
   uint64_t v = 0;
@@ -213,6 +223,7 @@ uint64_t read_le(int n) {
   exit(3);
 }
 
+// Sends the 'S' statistics event.
 void send_stats() {
   flush_tx();
   put8('S');
@@ -230,6 +241,7 @@ void send_stats() {
 }  // namespace
 }  // namespace board
 
+// Runs the core against the lockstep protocol on stdin/stdout.
 int main(int argc, char** argv) {
   using namespace board;
   uint8_t mcusr = 0x01;  // power-on

@@ -16,7 +16,6 @@ PORT        ?= /dev/ttyACM0
 SG_CHANNELS ?= 4
 SG_BAUD     ?= 250000
 FW_OPT      ?= -Os
-SG_KERNELS  ?= asm
 FW_GIT_HASH := $(shell git rev-parse --short=8 HEAD 2>/dev/null || echo 0)
 
 FW_SOURCES  := $(wildcard $(FW_DIR)/core/*.cpp) $(wildcard $(FW_DIR)/avr/*.cpp) $(FW_DIR)/main.cpp
@@ -26,8 +25,7 @@ FW_CXXFLAGS := -mmcu=atmega2560 -DF_CPU=16000000UL $(FW_OPT) -g -flto -std=gnu++
   -ffunction-sections -fdata-sections -fno-exceptions -fno-threadsafe-statics \
   -Wall -Wextra -Werror -I$(FW_DIR) \
   -DSG_FLASH='__attribute__((__progmem__))' \
-  -DSG_CHANNELS=$(SG_CHANNELS) -DSG_BAUD=$(SG_BAUD)UL -DSG_GIT_HASH=0x$(FW_GIT_HASH)UL \
-  $(if $(filter c,$(SG_KERNELS)),-DSG_KERNELS_C)
+  -DSG_CHANNELS=$(SG_CHANNELS) -DSG_BAUD=$(SG_BAUD)UL -DSG_GIT_HASH=0x$(FW_GIT_HASH)UL
 FW_LDFLAGS  := -mmcu=atmega2560 $(FW_OPT) -g -flto -Wl,--gc-sections
 
 .PHONY: firmware firmware-flash firmware-test

@@ -27,7 +27,8 @@ def uncommented(text: str) -> list[int]:
     lines = text.splitlines()
     out = []
     for i, line in enumerate(lines):
-        if NOT_DEF.match(line) or "=" in line.split("(")[0] or not DEF.match(line):
+        is_def = DEF.match(line) or re.match(r"^ISR\(", line)
+        if NOT_DEF.match(line) or "=" in line.split("(")[0] or not is_def:
             continue
         j = i - 1
         while j >= 0 and lines[j].strip().startswith(("__attribute__", "template")):

@@ -17,6 +17,7 @@ static uint16_t tick_start_tcnt;
 static uint8_t tick_start_ms;
 static uint16_t last_tick_cycles;
 
+// Counts the millisecond and the tick as pending, and marks a tick busy.
 ISR(TIMER1_COMPA_vect) {
   ms_count = ms_count + 1;
   uint8_t p = tick_pending;

@@ -32,9 +32,6 @@ static bool session;
 static bool supply_fitted;
 static uint8_t boot_ticks;
 
-// Global fault bits that latch the whole controller.
-uint16_t latch_mask() { return LATCH; }
-
 // Boot state.
 void reset(bool settings_defaulted, uint8_t reset_cause) {
   fault_bits = 0;

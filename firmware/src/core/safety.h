@@ -9,8 +9,6 @@
 
 namespace safety {
 
-// Global fault bits that latch the whole controller.
-uint16_t latch_mask();
 
 // Boot state: no faults, no session; info bits from the reset cause and the settings load.
 void reset(bool settings_defaulted, uint8_t reset_cause);

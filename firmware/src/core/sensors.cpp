@@ -161,9 +161,6 @@ int32_t pa_q8(uint8_t s, uint16_t c) {
 // Sensor s pressure in Pa Q8.
 int32_t pressure_q8(uint8_t s) { return pa_q8(s, count(s)); }
 
-// Sensor s pressure in Pa (float).
-float pressure(uint8_t s) { return (float)pressure_q8(s) * (1.0f / 256.0f); }
-
 // Pascals per Q6 count of sensor s.
 float pa_per_count(uint8_t s) {
   float cpp, c0;

@@ -47,8 +47,6 @@ uint16_t count_for_p32(uint8_t ch, int16_t p32);
 int32_t pa_q8(uint8_t s, uint16_t c);
 // Channel (or SUPPLY) pressure in Pa Q8 from the filtered reading.
 int32_t pressure_q8(uint8_t s);
-// Channel (or SUPPLY) pressure in Pa (float).
-float pressure(uint8_t s);
 // Pascals per Q6 count of sensor s (the transfer's slope, for gain conversion).
 float pa_per_count(uint8_t s);
 // ChannelFault bits of a sensor's current reading: SENSOR_LOW / SENSOR_HIGH after SENSOR_PERSIST ticks at a rail.

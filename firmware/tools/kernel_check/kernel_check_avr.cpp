@@ -1,7 +1,7 @@
 // AVR side of kernel_check: runs the hand-written inline-assembly multiplies of avr/mul16.h (mul16::uu, u8, su:
 // hardware MUL without a libgcc call) against the compiler's own C products on pseudo-random and edge-case
 // operands and counts the cases whose results differ. Result for the runner: GPIOR1 = mismatches (saturated at
-// 255), GPIOR2 = 0xA5 when done.
+// 255), GPIOR0 = 0xA5 when done.
 #include <avr/io.h>
 
 #include "core/mul16.h"
@@ -34,7 +34,7 @@ __attribute__((noinline)) static uint32_t c_uu(uint16_t a, uint16_t b) { return 
 __attribute__((noinline)) static uint32_t c_u8(uint16_t a, uint8_t b) { return (uint32_t)a * b; }
 __attribute__((noinline)) static int32_t c_su(int16_t a, uint16_t b) { return (int32_t)a * b; }
 
-// Runs every case and reports the mismatches through GPIOR1 / GPIOR2.
+// Runs every case and reports the mismatches through GPIOR1 / GPIOR0.
 int main() {
   uint16_t bad = 0;
   for (uint32_t n = 0; n < 100000; ++n) {
@@ -45,7 +45,7 @@ int main() {
     cases_run = n + 1;
   }
   GPIOR1 = bad > 255 ? 255 : (uint8_t)bad;
-  GPIOR2 = 0xA5;
+  GPIOR0 = 0xA5;
   for (;;) {
   }
 }

@@ -2,7 +2,8 @@
 #   make firmware        -> build/firmware/softgrip-mega2560.elf and .hex, prints avr-size
 #   make firmware-flash  -> avrdude to $(PORT) (default /dev/ttyACM0) through the Mega's stk500v2 bootloader
 #   make firmware-test   -> the native core tests (pytest tests/firmware)
-# Options: SG_CHANNELS=1..8 (default 4), SG_BAUD=115200|250000|500000|1000000 (default 250000).
+# Options: SG_CHANNELS=1..8 (default 4), SG_BAUD=115200|250000|500000|1000000 (default 250000),
+#   SG_CONTROL_TICKS=1|2|4|8 (ticks between a channel's control updates, default 4: 250 Hz).
 
 FW_DIR      := firmware/src
 FW_BUILD    := $(BUILD)/firmware
@@ -15,6 +16,7 @@ AVRDUDE     ?= avrdude
 PORT        ?= /dev/ttyACM0
 SG_CHANNELS ?= 4
 SG_BAUD     ?= 250000
+SG_CONTROL_TICKS ?= 4
 FW_OPT      ?= -Os
 FW_GIT_HASH := $(shell git rev-parse --short=8 HEAD 2>/dev/null || echo 0)
 
@@ -25,7 +27,7 @@ FW_CXXFLAGS := -mmcu=atmega2560 -DF_CPU=16000000UL $(FW_OPT) -g -flto -std=gnu++
   -ffunction-sections -fdata-sections -fno-exceptions -fno-threadsafe-statics \
   -Wall -Wextra -Werror -I$(FW_DIR) \
   -DSG_FLASH='__attribute__((__progmem__))' \
-  -DSG_CHANNELS=$(SG_CHANNELS) -DSG_BAUD=$(SG_BAUD)UL -DSG_GIT_HASH=0x$(FW_GIT_HASH)UL
+  -DSG_CHANNELS=$(SG_CHANNELS) -DSG_BAUD=$(SG_BAUD)UL -DSG_CONTROL_TICKS=$(SG_CONTROL_TICKS) -DSG_GIT_HASH=0x$(FW_GIT_HASH)UL
 FW_LDFLAGS  := -mmcu=atmega2560 $(FW_OPT) -g -flto -Wl,--gc-sections
 
 .PHONY: firmware firmware-flash firmware-test

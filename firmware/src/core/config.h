@@ -9,6 +9,11 @@
 #error "SG_CHANNELS must be 1..8"
 #endif
 
+// Ticks between two control updates of a channel (cfg::CONTROL_TICKS; 1 runs every channel's control every tick).
+#ifndef SG_CONTROL_TICKS
+#define SG_CONTROL_TICKS 4
+#endif
+
 #ifndef SG_BAUD
 #define SG_BAUD 250000UL
 #endif
@@ -41,7 +46,9 @@ constexpr uint16_t TICK_HZ = 1000;            // tick rate (sensing, safety, coi
 // Ticks between two control updates of a channel: the channels take turns, channel c on the ticks whose number is
 // c modulo CONTROL_TICKS (one channel a tick with 4 channels). 4 ms is the shortest pulse the valves act on
 // (min_pulse: VQ110U ~3.5 ms to open), and the on-time is latched once per PWM period anyway.
-constexpr uint8_t CONTROL_TICKS = 4;
+constexpr uint8_t CONTROL_TICKS = SG_CONTROL_TICKS;
+static_assert(CONTROL_TICKS >= 1 && (CONTROL_TICKS & (CONTROL_TICKS - 1)) == 0,
+              "a power of two: the turns follow the tick number's low byte across its wrap");
 constexpr uint16_t CONTROL_HZ = TICK_HZ / CONTROL_TICKS;
 constexpr uint8_t SENSOR_PERSIST = 20;        // ticks a reading must sit at a rail before it is a fault
 constexpr uint8_t ESTOP_PERSIST = 2;          // ticks the e-stop input must read pressed

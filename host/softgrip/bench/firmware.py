@@ -244,6 +244,8 @@ def run() -> list[Figure]:
                 with stack_watch(elf, mark):
                     tc = tick_cycles(heavy=heavy, firmware=elf)
                 lows.append(read_stack_low(mark))
+            if heavy:
+                heavy_ticks = tc
             extra = f", {heavy_label}" if heavy else ""
             for key, label in (("pid", "4 ch PID tracking 30 kPa"), ("trajectory", "4 ch 64-point trajectories")):
                 label = f"{label}{extra} + telemetry 500 Hz"
@@ -259,6 +261,17 @@ def run() -> list[Figure]:
             figs.append(Figure(f"STATUS tick_max after both states{extra}", int(tc["status_tick_max"][0]), "cycles",
                                f"<= {TICK_BUDGET}", tc["status_tick_max"][0] <= TICK_BUDGET,
                                note="the firmware's own TCNT1 measurement (includes boot and set-up ticks)"))
+        # Baseline in the same run: the same firmware with every channel's control law every tick (1 kHz).
+        base_dir = ROOT / "build" / "control-1khz"
+        build_firmware(["SG_CONTROL_TICKS=1", f"BUILD={base_dir}"])
+        base = tick_cycles(heavy=True, firmware=base_dir / "firmware" / ELF.name)
+        for key, label in (("pid", "4 ch PID"), ("trajectory", "4 ch trajectories")):
+            b_mean, b_worst = base[key]
+            mean, worst = heavy_ticks[key]
+            figs.append(Figure(f"control tick worst, {label}, heaviest paths: 250 Hz control / 1 kHz control",
+                               round(worst / b_worst, 3), "x", baseline=f"1 kHz: mean {b_mean:.0f}, worst {b_worst}",
+                               note=f"250 Hz: mean {mean:.0f}, worst {worst}; baseline built with "
+                                    "SG_CONTROL_TICKS=1 (every channel's control every tick)"))
         heap, ramend = data_symbol(elf, "__heap_start"), SRAM_END
         stack = ramend + 1 - min(lows)
         margin = min(lows) - heap

@@ -20,8 +20,11 @@ enum Kind { INTACT, MUTATED, GARBAGE, OVERLONG };
 
 struct Gen {
   std::mt19937 rng;
+  // Seeds the generator.
   explicit Gen(unsigned long seed) : rng((uint32_t)seed) {}
+  // A number 0..n-1.
   uint32_t below(uint32_t n) { return (uint32_t)(rng() % n); }
+  // A random byte.
   uint8_t byte() { return (uint8_t)rng(); }
 
   // A valid frame: mostly known command ids with their exact length, sometimes anything.
@@ -54,12 +57,14 @@ struct Gen {
     return f;
   }
 
+  // Random bytes that are not a frame.
   Bytes garbage() {
     Bytes g(1 + below(80));
     for (auto& b : g) b = below(8) == 0 ? 0 : byte();
     return g;
   }
 
+  // A frame longer than the receive buffer.
   Bytes overlong() {
     Bytes g(link::FrameParser::MAX_ENCODED + 1 + below(200));
     for (auto& b : g) b = (uint8_t)(1 + below(255));

@@ -43,6 +43,7 @@ static std::vector<uint8_t> unhex(const char* s) {
   return out;
 }
 
+// Runs the named cases (or lists them, or the codec and fuzz helpers).
 int main(int argc, char** argv) {
   if (argc >= 2 && !strcmp(argv[1], "list")) {
     for (const TestCase& t : registry()) printf("%s\n", t.name);

@@ -36,10 +36,11 @@ static int32_t ms_at_update(uint32_t start_tick, uint8_t ch) {
   return u > start_tick ? (int32_t)(u - start_tick) : -1;
 }
 
-// Mean, min and max of channel ch's true pressure over n ticks.
+// Mean, min and max of a pressure.
 struct Span {
   double mean, lo, hi;
 };
+// Mean, min and max of channel ch's true pressure over n ticks.
 static Span observe(uint8_t ch, uint32_t n) {
   Span s{0, 1e12, -1e12};
   for (uint32_t i = 0; i < n; ++i) {

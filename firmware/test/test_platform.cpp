@@ -87,8 +87,10 @@ namespace platform {
 
 using namespace sim;
 
+// Microseconds from the simulated tick count.
 uint32_t micros() { return now_ticks * 1000u; }
 
+// The ADC code of the test plant's pressure, supply or potentiometer on input index.
 uint16_t adc_raw(uint8_t index) {
   if (index < cfg::CHANNELS) {
     if (plant.sensor_override[index] >= 0) return (uint16_t)plant.sensor_override[index];
@@ -99,23 +101,32 @@ uint16_t adc_raw(uint8_t index) {
   return 0;
 }
 
+// Channel ch's supply coil.
 void set_valve(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.valve[ch] = on; }
+// Channel ch's exhaust coil.
 void set_exhaust(uint8_t ch, bool on) { if (ch < cfg::CHANNELS) out.exhaust[ch] = on; }
+// Every channel's coils.
 void set_coils(uint8_t supply, uint8_t exhaust) {
   for (uint8_t c = 0; c < cfg::CHANNELS; ++c) set_valve(c, (supply >> c) & 1), set_exhaust(c, (exhaust >> c) & 1);
 }
+// Pump duty.
 void set_pump(uint8_t duty) { out.pump = duty; }
+// Status LED.
 void set_led(bool on) { out.led = on; }
+// True while the test presses the e-stop.
 bool estop_input() { return estop_pressed; }
 
+// Free bytes in the transmit queue.
 uint16_t uart_tx_free() { return (uint16_t)(cfg::UART_TX_SIZE - 1 - tx_queue.size()); }
 
+// Queues n bytes whole, or nothing.
 bool uart_write(const uint8_t* data, uint8_t n) {
   if (uart_tx_free() < n) return false;
   for (uint8_t i = 0; i < n; ++i) tx_queue.push_back(data[i]);
   return true;
 }
 
+// Takes one received byte if there is one.
 bool uart_read(uint8_t& byte) {
   if (rx_queue.empty()) return false;
   byte = rx_queue.front();
@@ -123,13 +134,17 @@ bool uart_read(uint8_t& byte) {
   return true;
 }
 
+// Bytes lost to a full receive queue.
 uint16_t uart_rx_overflows() { return rx_lost; }
+// No watchdog in the tests.
 void watchdog_kick() {}
 
+// Reads the simulated EEPROM.
 void storage_read(uint16_t addr, uint8_t* dst, uint16_t n) {
   for (uint16_t i = 0; i < n; ++i) dst[i] = eeprom[(addr + i) % sizeof(eeprom)];
 }
 
+// Writes the simulated EEPROM, counting and stamping every byte.
 void storage_write(uint16_t addr, const uint8_t* src, uint16_t n) {
   for (uint16_t i = 0; i < n; ++i) {
     eeprom[(addr + i) % sizeof(eeprom)] = src[i];
@@ -138,7 +153,9 @@ void storage_write(uint16_t addr, const uint8_t* src, uint16_t n) {
   }
 }
 
+// No cycle instrument in the tests.
 void tick_marker(bool) {}
+// The tests cannot measure cycles: 0.
 uint16_t tick_cycles() { return 0; }
 // The host runs ticks and main-loop work in turn: a tick is never due during the work.
 bool tick_due() { return false; }

@@ -1,12 +1,12 @@
-"""Firmware comments: a `//` comment line above every function defined in firmware/src (GUIDE: Klipper-like), and
-no comment narrating the code's history (sessions, rounds of work, "changed in")."""
+"""Firmware comments: a `//` comment line above every function defined in firmware/ (the firmware, its tests and
+tools; GUIDE: Klipper-like), and no comment narrating the code's history (sessions, rounds of work, "changed in")."""
 from __future__ import annotations
 
 import re
 
 from tooling import ROOT
 
-SRC = ROOT / "firmware" / "src"
+FIRMWARE = ROOT / "firmware"
 # A line that is a statement or a declaration of something other than a function.
 NOT_DEF = re.compile(r"^\s*(if|for|while|switch|return|else|case|do|ATOMIC_BLOCK|namespace|struct|class|enum|union|"
                      r"using|typedef|#|//|\}|\{)\b")
@@ -17,9 +17,9 @@ DEF = re.compile(r"^(\s{0,2})(?:(?:static|inline|constexpr|extern|\[\[noreturn\]
 HISTORY = re.compile(r"\bsession \d|\bround(s)? of work|\bchanged in\b|\bthis session\b|\bsession 2\b", re.I)
 
 
-# Source files of the firmware (the generated header excluded).
+# C and C++ sources under firmware/ (the generated header excluded).
 def sources():
-    return [p for p in sorted(SRC.rglob("*")) if p.suffix in (".cpp", ".h") and "generated" not in p.parts]
+    return [p for p in sorted(FIRMWARE.rglob("*")) if p.suffix in (".cpp", ".h", ".c") and "generated" not in p.parts]
 
 
 # Function definitions in text with no `//` line above them (attribute and template lines skipped): line numbers.

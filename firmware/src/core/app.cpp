@@ -79,8 +79,8 @@ static void led() {
   platform::set_led(led_on);
 }
 
-// The 1 kHz control tick, integer only: sampling and filters, safety, then for every channel its control law
-// (PID / bang-bang / trajectory in fixed point) and its coil soft-PWM, then pump, telemetry schedule, LED, watchdog.
+// The 1 kHz tick, integer only: sampling and filters, safety, the control update of the channels whose turn it
+// is (fixed point) and every channel's coil soft-PWM, then pump, telemetry schedule, LED, watchdog.
 __attribute__((noinline)) void tick() {
   platform::tick_marker(true);
   systick::advance();

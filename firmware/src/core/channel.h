@@ -35,7 +35,7 @@ void set_bangbang(uint8_t ch, float pa, float band);
 void start_trajectory(uint8_t ch, uint16_t loops);
 // True while channel ch plays a trajectory that has not finished.
 bool playing(uint8_t ch);
-// Main loop: prepares every playing trajectory's next segment (so the tick only swaps it in at the boundary).
+// Main loop: prepares every playing trajectory's next segment (so the update only swaps it in at the boundary).
 void prepare();
 // True when channel ch's trajectory has its next segment prepared (tests).
 bool next_segment_ready(uint8_t ch);

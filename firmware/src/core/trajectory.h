@@ -1,11 +1,12 @@
 // On-board piecewise-linear setpoint profiles: up to TRAJECTORY_POINTS points per channel, loops, hold at the end.
 // Points are stored compactly (time delta in ms as u16, pressure in 32 Pa units as i16: 4 B a point).
-// Playback runs in the 1 kHz tick in the sensor's count domain: each segment's end point in counts and its slope
-// as a Q16 increment per tick are prepared by the main loop (prepare(), outside the tick) as soon as the segment
-// before it starts (into the second of two segment slots), so at a boundary the tick only switches slots; every
-// other tick only counts down and adds the increment. When the preparation has not run by the boundary, the tick
-// holds the previous end point for one tick; if it still has not run on the next tick, that tick converts the
-// segment itself (the slow path).
+// Playback advances tick by tick in the sensor's count domain (the channel's control update advances it by the
+// ticks since its last update): each segment's end point in counts and its slope as a Q16 increment per tick are
+// prepared by the main loop (prepare(), outside the tick) as soon as the segment before it starts (into the second
+// of two segment slots), so at a boundary the playback only switches slots; every other tick only counts down
+// and adds the increment. When the preparation has not run by the boundary, the playback holds the previous end
+// point for one tick; if it still has not run on the next tick, that tick converts the segment itself (the slow
+// path).
 // The playback state (Play) lives in the channel's state.
 #pragma once
 #include <stdint.h>

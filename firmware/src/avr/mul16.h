@@ -1,6 +1,8 @@
 // 16x16 -> 32-bit multiplies on the hardware MUL, inline (core/mul16.h includes this on the AVR; the host gets
 // the portable C there). About 18 cycles each, no call and no clobbered call-used registers (avr-libc's
-// __umulhisi3 / __usmulhisi3 cost a call and pin their operands to r18..r27).
+// __umulhisi3 / __usmulhisi3 cost a call and pin their operands to r18..r27): the PID update, the sensor filter
+// and the valve on-time multiply in every tick. firmware/tools/kernel_check compares them with the compiler's
+// products bit for bit (tests/firmware/test_avr_kernels.py).
 #pragma once
 #include <stdint.h>
 

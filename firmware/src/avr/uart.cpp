@@ -25,7 +25,9 @@ static volatile uint16_t rx_lost;
 // Stores one received byte in the ring (counting a hardware overrun or a full ring as lost). Hand-written like the
 // UDRE handler: command bytes land in the control tick's window, and the compiler's version saved r0, r1, r18 and
 // RAMPZ it does not need (~50 cycles with the entry and reti instead of ~85). The byte goes into the slot at the
-// head first (the ring keeps that slot free); the head moves on only when the ring is not full.
+// head first (the ring keeps that slot free); the head moves on only when the ring is not full. With the
+// compiler's RX and UDRE handlers the worst tick built from its parts (docs/firmware.md) would exceed the budget.
+// Checked by firmware/tools/kernel_check (uart_check_avr.cpp) with the UDRE handler.
 ISR(USART0_RX_vect, ISR_NAKED) {
   asm volatile(
       "push r24\n\t"

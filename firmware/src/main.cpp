@@ -21,6 +21,7 @@ static void idle_until_interrupt() {
   sei();
 }
 
+// Boot, then the main loop: every pending tick, then the main-loop work.
 int main() {
   board::init();
   app::init(board::reset_cause());

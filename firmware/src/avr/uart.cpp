@@ -13,6 +13,7 @@ static_assert(SG_UART_RX_SIZE >= 2 && SG_UART_RX_SIZE <= 256, "rx ring: 2..256 b
 static_assert(SG_UART_TX_SIZE >= 2 && SG_UART_TX_SIZE <= 256, "tx ring: 2..256 bytes");
 // Ring index after i (any ring size: a compare instead of a mask).
 static inline uint8_t next_rx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_RX_SIZE ? 0 : i + 1); }
+// Transmit-ring index after i (as next_rx).
 static inline uint8_t next_tx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_TX_SIZE ? 0 : i + 1); }
 static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL);
 
@@ -24,7 +25,9 @@ static volatile uint16_t rx_lost;
 // Stores one received byte in the ring (counting a hardware overrun or a full ring as lost). Hand-written like the
 // UDRE handler: command bytes land in the control tick's window, and the compiler's version saved r0, r1, r18 and
 // RAMPZ it does not need (~50 cycles with the entry and reti instead of ~85). The byte goes into the slot at the
-// head first (the ring keeps that slot free); the head moves on only when the ring is not full.
+// head first (the ring keeps that slot free); the head moves on only when the ring is not full. With the
+// compiler's RX and UDRE handlers the worst tick built from its parts (docs/firmware.md) would exceed the budget.
+// Checked by firmware/tools/kernel_check (uart_check_avr.cpp) with the UDRE handler.
 ISR(USART0_RX_vect, ISR_NAKED) {
   asm volatile(
       "push r24\n\t"

@@ -9,6 +9,7 @@ namespace safety {
 
 using namespace proto;
 
+// Mask of fault bit b.
 static constexpr uint16_t bit(uint8_t b) { return (uint16_t)(1u << b); }
 static constexpr uint16_t LATCH = bit(Fault::LINK_LOST) | bit(Fault::ESTOP_INPUT) | bit(Fault::ESTOP_COMMAND) |
                                   bit(Fault::OVERPRESSURE);
@@ -30,9 +31,6 @@ static uint8_t estop_count;
 static bool session;
 static bool supply_fitted;
 static uint8_t boot_ticks;
-
-// Global fault bits that latch the whole controller.
-uint16_t latch_mask() { return LATCH; }
 
 // Boot state.
 void reset(bool settings_defaulted, uint8_t reset_cause) {

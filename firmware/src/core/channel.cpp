@@ -162,11 +162,11 @@ int32_t setpoint_q8(uint8_t ch) { return mode_of(st[ch].mode).setpoint_q8(st[ch]
 uint16_t duty(uint8_t ch) { return (st[ch].flags & VENTED) || st[ch].pid.out <= 0 ? 0 : (uint16_t)st[ch].pid.out; }
 
 // Valve command for telemetry, -10000..10000: the supply-valve duty when > 0; with 2/2 pairs, minus the fraction
-// of the period the exhaust valve is open (its coil released; drive_c) in VENT and the closed-loop modes. In the
+// of the period the exhaust valve is open (its coil released; drive) in VENT and the closed-loop modes. In the
 // open-loop modes the exhaust follows the supply coil (open = 1 - duty), so the supply duty says both.
 int16_t command(uint8_t ch) {
   const State& s = st[ch];
-  if (!exhaust_fitted || s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) return (int16_t)duty(ch);
+  if (!exhaust_fitted() || s.mode == Mode::DUTY || s.mode == Mode::POT_DUTY) return (int16_t)duty(ch);
   if (s.mode == Mode::VENT) return -(int16_t)valve::DUTY_FULL;
   return s.pid.out;
 }

@@ -14,25 +14,34 @@ def cache_dir() -> Path:
     return Path(os.environ.get("SOFTGRIP_CACHE") or Path.home() / ".cache" / "softgrip")
 
 
-# Builds `source` (plus the headers it includes from include_dirs) into a shared library named after `name`
-# and the content of every file; returns its path, or None when there is no C compiler.
-def build_shared(name: str, source: Path, headers: tuple[Path, ...] = (), include_dirs: tuple[Path, ...] = ()):
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+# Builds `source` (a C file, or a list of C++ files; plus the headers they include from include_dirs) into a
+# shared library named after `name` and the content of every file; returns its path, or None when there is no
+# compiler. defines: extra -D flags.
+def build_shared(name: str, source, headers: tuple[Path, ...] = (), include_dirs: tuple[Path, ...] = (),
+                 defines: tuple[str, ...] = ()):
+    sources = [Path(source)] if isinstance(source, (str, os.PathLike)) else [Path(s) for s in source]
+    cxx = any(s.suffix == ".cpp" for s in sources)
+    if cxx:
+        cc = os.environ.get("CXX") or shutil.which("c++") or shutil.which("g++")
+    else:
+        cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         return None
     digest = hashlib.sha256()
-    for path in (source, *headers):
+    for path in (*sources, *headers):
         digest.update(path.read_bytes())
+    digest.update(" ".join(defines).encode())
     out = cache_dir() / f"{name}_{digest.hexdigest()[:16]}.so"
     if out.exists():
         return out
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
         tmp_out = Path(tmp) / out.name
-        cmd = [cc, "-O2", "-shared", "-fPIC", "-std=c99", *(f"-I{d}" for d in include_dirs),
-               "-o", str(tmp_out), str(source), "-lm"]
+        std = "-std=c++11" if cxx else "-std=c99"
+        cmd = [cc, "-O2", "-shared", "-fPIC", std, *(f"-D{d}" for d in defines), *(f"-I{d}" for d in include_dirs),
+               "-o", str(tmp_out), *(str(s) for s in sources), "-lm"]
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
-            raise RuntimeError(f"compiling {source.name} failed: {res.stderr.strip()}")
+            raise RuntimeError(f"compiling {sources[0].name} failed: {res.stderr.strip()[-2000:]}")
         os.replace(tmp_out, out)
     return out

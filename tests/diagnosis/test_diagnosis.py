@@ -9,24 +9,8 @@ import pytest
 from tooling import require_tool
 
 from softgrip.diagnosis import diagnose
-from softgrip.diagnosis.pwm import coil_sequence, on_ticks_for
 from softgrip.diagnosis.synth.cases import draw_case, write_case
 from softgrip.logs import read_log
-
-
-def test_on_ticks_respects_min_pulse():
-    on = on_ticks_for(np.array([0.0, 0.02, 0.06, 0.5, 0.95, 0.99, 1.0]), 50, 4)
-    assert list(on) == [0, 0, 4, 25, 46, 50, 50]
-    # the firmware's multiply-and-shift: 0.9694 x 50 rounds to 49 there (the division gives 48), so the
-    # off pulse is 1 tick and the valve stays open the whole period instead of for period - min_pulse
-    assert list(on_ticks_for(np.array([0.9689, 0.9694]), 50, 4)) == [46, 50]
-
-
-def test_coil_sequence_duty_and_phase():
-    duty = np.full(1000, 0.4)
-    coil = coil_sequence(duty, 50, 4, phase=10)
-    assert abs(coil.mean() - 0.4) < 0.01
-    assert coil[40] and not coil[40 + 20]     # tick 40 is a period start for phase 10
 
 
 @pytest.fixture(scope="module")

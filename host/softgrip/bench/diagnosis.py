@@ -44,7 +44,6 @@ def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO
 # Generates one case, diagnoses it, returns what the score needs.
 def run_case(item) -> dict:
     from ..diagnosis import diagnose
-    from ..diagnosis.fitting import significant
     from ..diagnosis.synth.cases import draw_case, write_case
     label, seed = item
     case = draw_case(label, seed)
@@ -55,7 +54,7 @@ def run_case(item) -> dict:
     shrink = None
     for f in d.ranking:
         if f.names[0] == truth[0]:
-            shrink = significant(d.baseline, f)[1]
+            shrink = f.vs_base[1]
     return {"label": label, "kind": case.kind, "verdict": d.verdict, "confidence": d.confidence,
             "effects": d.effects, "top": d.ranking[0].names[0] if d.ranking else None, "gap": d.baseline.hold_rms,
             "shrink_correct": shrink, "transfer": d.transfer, "seconds": d.seconds}

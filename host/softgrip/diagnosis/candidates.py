@@ -244,8 +244,3 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   ("angle",), "Payload or gravity torque at the tip (rigid-link lever): "
                   "theta' = theta - torque sin(theta / 2).", apply=_payload),
     ]
-
-
-# Names of the library's candidates.
-def names(cfg: PlantConfig | None = None) -> list[str]:
-    return [c.name for c in library(cfg or PlantConfig())]

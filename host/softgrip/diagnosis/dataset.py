@@ -10,7 +10,7 @@ from scipy.ndimage import uniform_filter1d
 
 from ..plant import PlantConfig
 from .logdata import LogData
-from .pwm import TICK
+from ..firmware_rules import TICK
 from .simulate import Simulator
 
 WARMUP = 0.5          # s at the start of each log left out (the replay starts at rest)
@@ -19,7 +19,9 @@ SUPPLY_GRID = 7       # grid points 0..pump dead-head of the initial supply pres
 JUMP_WINDOW = 0.015   # s after a duty jump to/from 0 or 1 left out (there the timing linearisation fails)
 SHIFT_TICKS = 2       # ticks of the +- command shift that measures the frame-timing sensitivity
 CORRECTION_DOUBT = 0.5  # share of the discretisation correction kept as model uncertainty
-BLOCK = 2.0           # s, held-out blocks of the significance test
+BLOCK = 2.0           # s, held-out blocks of the significance test (shorter for short held-out data)
+MIN_BLOCK = 0.5       # s, the shortest block (several PWM periods and sensor time constants)
+BLOCKS_WANTED = 12    # blocks the held-out data are cut into at least, while blocks stay >= MIN_BLOCK
 SIGNALS = ("pressure", "angle", "supply")
 
 
@@ -50,6 +52,7 @@ class Entry:
     nuis0: Nuisance = None # nuisance fitted with the nominal model
     corr: dict = None      # tick-level discretisation correction per signal (added to every replay)
     var: dict = None       # row-level model-uncertainty variance per signal (frame timing, discretisation)
+    valid: dict = None     # per signal (N, n or 1) bool: the measurement and its whole PWM-period average exist
 
 
 class Dataset:
@@ -75,7 +78,7 @@ class Dataset:
         self.channels = chans.pop()
         for lg, role in pairs:
             sim = Simulator(lg, self.config, substep=min(self.config.max_substep, substep))
-            ok = (lg.time >= WARMUP) & np.isfinite(lg.pressure).all(axis=1) & ~_jump_rows(lg)
+            ok = (lg.time >= WARMUP) & ~_jump_rows(lg)
             if role == "fit":
                 fit, hold = ok, np.zeros_like(ok)
             elif role == "hold":
@@ -85,13 +88,15 @@ class Dataset:
                 fit, hold = ok & (lg.time < cut), ok & (lg.time >= cut)
             last = np.flatnonzero(fit)
             fit_ticks = int(sim.sample_tick[last[-1]]) + 2 if len(last) else 0
-            self.entries.append(Entry(lg, sim, fit, hold, fit_ticks))
+            self.entries.append(Entry(lg, sim, fit, hold, fit_ticks, valid=_valid_rows(lg, sim.period, lg.rate)))
         self.active = np.zeros(self.channels, dtype=bool)
         for e in self.entries:
             self.active |= e.log.active()
         self.has = {"pressure": True,
                     "angle": any(e.log.angle is not None for e in self.entries),
                     "supply": all(e.log.supply is not None for e in self.entries)}
+        self.hold_seconds = float(sum(e.hold.sum() / e.log.rate for e in self.entries))
+        self.block = float(np.clip(self.hold_seconds / BLOCKS_WANTED, MIN_BLOCK, BLOCK))
         self.period_rows = [max(1, int(round(e.log.rate * e.sim.period * TICK))) for e in self.entries]
         self._cache: dict = {}
         for e, nu in zip(self.entries, self.fit_nuisance()):
@@ -127,8 +132,8 @@ class Dataset:
                 self._cache.clear()
             self._cache[key] = raw
         n = raw["n_ticks"]
-        ctx = {"dt_tick": TICK, "dt_sample": 1.0 / e.log.rate, "p_zero": e.log.settings["sensor_zero"] /
-               e.log.settings["sensor_slope"]}
+        ctx = {"dt_tick": TICK, "dt_sample": 1.0 / e.log.rate, "p_zero": e.log.setting("sensor_zero") /
+               e.log.setting("sensor_slope")}
         tick = {"pressure": raw["reading"]}
         for cand, vals in model:
             if cand.apply is not None and cand.stage == "tick":
@@ -162,8 +167,7 @@ class Dataset:
             simv = sim[s]
             if meas.ndim == 1:
                 meas, simv = meas[:, None], simv[:, None]
-            out[s] = (uniform_filter1d(np.nan_to_num(meas), m, axis=0, mode="nearest"),
-                      uniform_filter1d(simv, m, axis=0, mode="nearest"))
+            out[s] = (_period_mean(meas, m), uniform_filter1d(simv, m, axis=0, mode="nearest"))
         return out
 
     # Normalised residual (floor units) over the role's rows: vector, channel id per element (-1 shared),
@@ -183,13 +187,18 @@ class Dataset:
                     continue
                 meas, sim = cmp[s]
                 r = (meas - sim) / self.scale(k, s, rows)
+                # rows whose measurement (or its period average) is missing stay out: a fixed set per log,
+                # so the residual keeps its length from one evaluation to the next
+                ok = e.valid[s][rows]
+                r = np.nan_to_num(r, nan=1e6, posinf=1e6, neginf=-1e6)
                 for c in range(r.shape[1]):
                     if s != "supply" and not self.active[c]:
                         continue
-                    parts.append(r[sel, c])
-                    chans.append(np.full(sel.sum(), -1 if s == "supply" else c))
-                    rowid.append(rows[sel])
-                    entry.append(np.full(sel.sum(), k))
+                    use = sel & ok[:, c]
+                    parts.append(r[use, c])
+                    chans.append(np.full(use.sum(), -1 if s == "supply" else c))
+                    rowid.append(rows[use])
+                    entry.append(np.full(use.sum(), k))
         if not parts:
             return np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros(0, int)
         return np.concatenate(parts), np.concatenate(chans), np.concatenate(rowid), np.concatenate(entry)
@@ -314,17 +323,17 @@ class Dataset:
     # Noise-and-quantisation floor (signal units) of the period-averaged comparison, from the data.
     def noise_floor(self) -> dict:
         sig_p, sig_a, sig_s = [], [], []
-        lsb = 1.0 / (1024.0 * self.entries[0].log.settings["sensor_slope"])
+        lsb = 1.0 / (1024.0 * self.entries[0].log.setting("sensor_slope"))
         m = self.period_rows[0]
         for e in self.entries:
             lg = e.log
             rest = _rest_rows(lg)
             for c in range(lg.channels):
-                r = rest[:, c] & (lg.time >= WARMUP)
+                r = rest[:, c] & (lg.time >= WARMUP) & np.isfinite(lg.pressure[:, c])
                 if r.sum() >= 50:
                     x = lg.pressure[r, c]
                     sig_p.append(np.std(x - np.median(x)))
-                    if lg.angle is not None:
+                    if lg.angle is not None and np.isfinite(lg.angle[r, c]).sum() >= 50:
                         sig_a.append(np.nanstd(lg.angle[r, c]))
                 else:
                     sig_p.append(_mad_noise(lg.pressure[:, c]))
@@ -372,10 +381,30 @@ def _rest_rows(lg: LogData) -> np.ndarray:
     n = max(1, int(0.5 * lg.rate))
     off = (lg.duty <= 0.0).astype(float)
     run = uniform_filter1d(off, n, axis=0, origin=(n - 1) // 2, mode="nearest") >= 1.0 - 1e-9
-    return run & (np.abs(np.nan_to_num(lg.pressure)) < 3000.0)
+    return run & (np.abs(np.nan_to_num(lg.pressure, nan=1e9)) < 3000.0)
+
+
+# Rows whose signal and its whole PWM-period average (m rows centred) exist, per signal: (N, n) or (N, 1).
+def _valid_rows(lg: LogData, period_ticks: int, rate: float) -> dict:
+    m = max(1, int(round(rate * period_ticks * TICK)))
+    out = {}
+    for s, x in (("pressure", lg.pressure), ("angle", lg.angle), ("supply", lg.supply)):
+        if x is None:
+            continue
+        fin = np.isfinite(x if x.ndim == 2 else x[:, None])
+        out[s] = uniform_filter1d(fin.astype(float), m, axis=0, mode="nearest") > 1.0 - 1e-9
+    return out
+
+
+# Period average of a measured signal (m rows), ignoring missing values.
+def _period_mean(x: np.ndarray, m: int) -> np.ndarray:
+    fin = np.isfinite(x)
+    tot = uniform_filter1d(np.where(fin, x, 0.0), m, axis=0, mode="nearest")
+    cnt = uniform_filter1d(fin.astype(float), m, axis=0, mode="nearest")
+    return np.where(cnt > 0, tot / np.maximum(cnt, 1e-12), 0.0)
 
 
 # Noise estimate of a signal from its second differences (robust to slow signal content).
 def _mad_noise(x: np.ndarray) -> float:
-    d = np.diff(np.nan_to_num(x), 2)
+    d = np.diff(x[np.isfinite(x)], 2)
     return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0)) if len(d) else 0.0

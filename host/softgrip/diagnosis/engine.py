@@ -1,6 +1,7 @@
-"""`diagnose`: baseline replay, single-effect fits, forward selection, verdict."""
+"""`diagnose`: baseline replay, single-effect fits, the pair search, verdict."""
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import time
@@ -12,21 +13,20 @@ from ..errors import SoftgripError
 from ..plant import PlantConfig
 from .candidates import library
 from .dataset import Dataset
-from .fitting import Fitted, fit, significant
+from .fitting import Fitted, fit
 from .logdata import LogData, load
+from .summary import summary
+from .verdict import PAIR_GAIN, WEAK_BLOCKS, FLOOR_RATIO, grade, significant, transfer_fails
 from .where import breakdown
 
-FLOOR_RATIO = 1.5      # held-out RMS within this many noise floors = at the floor
-MAX_EFFECTS = 3
-SECOND_TRIES = 2       # how many runners-up forward selection tries as the next effect
-TRANSFER_MAX = 1.25    # held-out RMS with the fitted parameters / with parameters refitted on the held-out data
+PAIR_POOL = 4          # the best this many single effects are combined in pairs
 
 
 @dataclass
 class Diagnosis:
     verdict: str                    # "no significant gap", "explained", "partly explained", "unexplained"
     confidence: str                 # "high", "medium", "low"
-    effects: list                   # chosen effect names, in order of selection
+    effects: list                   # chosen effect names (the stronger first)
     baseline: Fitted
     chosen: Fitted | None
     ranking: list                   # single-effect Fitted, best first
@@ -36,6 +36,8 @@ class Diagnosis:
     dataset: Dataset = field(repr=False)
     transfer: float | None = None   # chosen model's held-out RMS / its RMS when refitted on the held-out data
     seconds: float = 0.0
+    pairs: list = field(default_factory=list)   # pair fits tried, best first
+    notes: list = field(default_factory=list)   # what limits the verdict (e.g. a weak test on short data)
     summary: str = ""
 
     def to_dict(self) -> dict:
@@ -52,18 +54,31 @@ def _fit_job(job) -> Fitted:
     return fit(_DS, cands, start, free_from=free_from, phases=phases)
 
 
-# Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself).
-def _fit_all(ds: Dataset, jobs: list, workers: int) -> list:
+# Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself); calls
+# tick(done, total) after each job.
+def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
     global _DS
     workers = min(workers, len(jobs))
+    out = [None] * len(jobs)
     if workers <= 1 or multiprocessing.current_process().daemon or "fork" not in multiprocessing.get_all_start_methods():
-        return [fit(ds, c, st, free_from=ff, phases=ph) for c, st, ff, ph in jobs]
+        for i, (c, st, ff, ph) in enumerate(jobs):
+            out[i] = fit(ds, c, st, free_from=ff, phases=ph)
+            tick and tick(i + 1, len(jobs))
+        return out
     _DS = ds
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
-            return pool.map(_fit_job, jobs, chunksize=1)
+            for n, (i, f) in enumerate(pool.imap_unordered(_indexed_job, list(enumerate(jobs)))):
+                out[i] = f
+                tick and tick(n + 1, len(jobs))
     finally:
         _DS = None
+    return out
+
+
+def _indexed_job(item):
+    i, job = item
+    return i, _fit_job(job)
 
 
 # Plant candidates cost a replay per evaluation: start them first so the workers finish together.
@@ -72,15 +87,19 @@ def _cost_order(cand) -> int:
 
 
 # Diagnoses fitting logs (paths or LogData) against the plant config, scoring on holdout logs or segments.
-# workers: processes for the candidate fits (default: up to 2, the cores the speed target names).
+# workers: processes for the candidate fits (default: up to 2, the cores the speed target names);
+# candidates: names to try (default: the whole library); progress: callable(str) for progress lines.
 def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 60.0,
-             workers: int | None = None) -> Diagnosis:
+             workers: int | None = None, candidates=None, progress=None) -> Diagnosis:
     t0 = time.perf_counter()
+    say = progress or (lambda text: None)
     cfg = config or PlantConfig()
     fit_logs = [lg if isinstance(lg, LogData) else load(lg) for lg in logs]
     hold_logs = [lg if isinstance(lg, LogData) else load(lg) for lg in (holdout or [])]
     if not fit_logs:
         raise SoftgripError("diagnose needs at least one log")
+    say(f"{len(fit_logs) + len(hold_logs)} log(s), {sum(lg.duration for lg in fit_logs + hold_logs):.0f} s: "
+        "nominal replay, nuisance and floor")
     try:
         ds = Dataset(fit_logs, hold_logs, cfg, fit_seconds=fit_seconds)
     except ValueError as exc:
@@ -90,53 +109,67 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
     if not any(e.fit.any() for e in ds.entries) or not any(e.hold.any() for e in ds.entries):
         raise SoftgripError("the logs are too short to split into fitting and held-out data")
     base = fit(ds, [])
+    if not np.isfinite(base.hold_rms) or not np.isfinite(base.fit_rms):
+        raise SoftgripError("no usable rows: every fitting or held-out row lacks a measured signal")
+    notes = []
+    n_blocks = len(base.hold_blocks)
+    if n_blocks < WEAK_BLOCKS:
+        notes.append(f"held-out data of {ds.hold_seconds:.1f} s give {n_blocks} blocks of {ds.block:g} s: the "
+                     "significance test is weak (a real effect may be left unexplained); longer held-out data "
+                     "would decide it")
     where_before = breakdown(ds, [], base.phases)
     workers = min(2, os.cpu_count() or 1) if workers is None else max(1, int(workers))
     tried, skipped = [], {}
     for cand in library(cfg):
+        if candidates is not None and cand.name not in candidates:
+            continue
         if not [s for s in cand.signals if ds.has[s]]:
             skipped[cand.name] = f"needs a logged {' or '.join(cand.signals)} signal"
             continue
         tried.append(cand)
     tried.sort(key=_cost_order)
-    singles = _fit_all(ds, [([c], None, 0, None) for c in tried], workers)
+    say(f"nominal held-out residual {base.hold_rms:.2f} floors; fitting {len(tried)} candidates")
+    singles = _fit_all(ds, [([c], None, 0, None) for c in tried], workers,
+                       lambda n, tot: say(f"  candidate {n}/{tot}"))
+    for f in singles:
+        f.vs_base = significant(base, f)
     singles.sort(key=lambda f: f.score)
     gap = base.hold_rms
     best = singles[0] if singles else None
-    sig = significant(base, best)[0] if best else False
-    chosen, transfer = None, None
-    if gap <= FLOOR_RATIO:
-        verdict, conf = "no significant gap", "high" if gap <= 1.0 else "medium"
-    elif not sig:
-        verdict, conf = "unexplained", "low"
-    else:
+    chosen, transfer, pairs = None, None, []
+    if gap > FLOOR_RATIO and best is not None and best.vs_base[0]:
         chosen = best
-        while chosen.hold_rms > FLOOR_RATIO and len(chosen.candidates) < MAX_EFFECTS:
-            tries = [f for f in singles if f.names[0] not in chosen.names][:SECOND_TRIES]
-            nxt = _fit_all(ds, [(chosen.candidates + t.candidates, chosen.values + t.values,
-                                 len(chosen.candidates), chosen.phases) for t in tries], workers)
-            nxt = [f for f in nxt if significant(chosen, f)[0]]
-            if not nxt:
-                break
-            chosen = min(nxt, key=lambda f: f.score)
-        shrink = 1.0 - chosen.hold_rms / gap
-        runner = singles[1].score if len(singles) > 1 else np.inf
-        clear = runner > singles[0].score * 1.05
-        if (chosen.hold_rms <= FLOOR_RATIO * 1.5 and shrink >= 0.5) or shrink >= 0.8:
-            verdict, conf = "explained", "high" if clear else "medium"
-        elif shrink >= 0.6:
-            verdict, conf = "explained", "medium"
-        else:
-            verdict, conf = "partly explained", "low"
-        # transfer check: an effect of the library has the same parameters in every log; when the held-out
-        # data want clearly different ones (a drift, an effect outside the library), confidence is low
+        if best.hold_rms > FLOOR_RATIO:
+            pairs = _pairs(ds, singles, workers, say)
+            for pf in pairs:
+                if significant(best, pf)[0] and pf.hold_rms <= (1.0 - PAIR_GAIN) * best.hold_rms:
+                    chosen = pf
+                    break
+        chosen.vs_base = significant(base, chosen)
+    runner = singles[1].score if len(singles) > 1 else np.inf
+    verdict, conf = grade(gap, None if chosen is None else chosen.hold_rms,
+                          bool(best is not None and runner > best.score * 1.05))
+    if chosen is not None:
+        say("transfer check")
         refit = fit(ds, chosen.candidates, chosen.values, max_nfev=3, phases=chosen.phases, role="hold", local=True)
         transfer = chosen.hold_rms / max(refit.hold_rms, 1e-12)
-        if transfer > TRANSFER_MAX and chosen.hold_rms > FLOOR_RATIO:
+        if transfer_fails(transfer, chosen.hold_rms):
             conf = "low"
     where_after = breakdown(ds, chosen.model, chosen.phases) if chosen else None
     d = Diagnosis(verdict, conf, chosen.names if chosen else [], base, chosen, singles, skipped, where_before,
-                  where_after, ds, transfer, time.perf_counter() - t0)
-    from .summary import summary
+                  where_after, ds, transfer, time.perf_counter() - t0, pairs, notes)
     d.summary = summary(d)
+    say(f"done in {d.seconds:.1f} s")
     return d
+
+
+# Every pair of the best PAIR_POOL significant single effects, fitted jointly from the singles' values; best first.
+def _pairs(ds: Dataset, singles: list, workers: int, say) -> list:
+    pool = [f for f in singles if f.vs_base[0]][:PAIR_POOL]
+    jobs = [(a.candidates + b.candidates, a.values + b.values, 0, a.phases)
+            for a, b in itertools.combinations(pool, 2)]
+    if not jobs:
+        return []
+    say(f"fitting {len(jobs)} pairs of effects")
+    out = _fit_all(ds, jobs, workers, lambda n, tot: say(f"  pair {n}/{tot}"))
+    return sorted(out, key=lambda f: f.score)

@@ -6,13 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.stats import wilcoxon
 
 from .candidates import Candidate
-from .dataset import BLOCK, Dataset
+from .dataset import Dataset
 
-MIN_SHRINK = 0.10      # held-out RMS must fall by at least this fraction to count
-P_SIGNIFICANT = 0.05   # signed-rank test over held-out blocks
 PHASE_ROUNDS = 2       # PWM-phase refits alternating with the parameter fit
 REFIT_NFEV = 6         # least-squares evaluations after a phase refit
 
@@ -27,6 +24,7 @@ class Fitted:
     evaluations: int
     hold_blocks: np.ndarray = field(default=None, repr=False)   # per held-out block: sum of squares
     phases: list = field(default=None, repr=False)               # per log: dataset.Nuisance (PWM phase, supply)
+    vs_base: tuple = (False, 0.0, 1.0)   # against the nominal model: (significant, held-out shrink, p-value)
 
     @property
     def names(self) -> list[str]:
@@ -210,30 +208,13 @@ def _rms(r: np.ndarray) -> float:
     return float(np.sqrt(np.mean(r * r))) if len(r) else float("nan")
 
 
-# Sum of squares of the held-out residual per time block of BLOCK seconds (per log).
+# Sum of squares of the held-out residual per time block of ds.block seconds (per log).
 def _blocks(ds: Dataset, r, rows, ent) -> np.ndarray:
     if not len(r):
         return np.zeros(0)
     key = np.zeros(len(r), dtype=np.int64)
     for k in range(len(ds.entries)):
         sel = ent == k
-        key[sel] = k * 100000 + (ds.entries[k].log.time[rows[sel]] // BLOCK).astype(int)
+        key[sel] = k * 100000 + (ds.entries[k].log.time[rows[sel]] // ds.block).astype(int)
     _, inv = np.unique(key, return_inverse=True)
     return np.bincount(inv, weights=r * r)
-
-
-# Whether `after` shrinks the held-out residual of `before` significantly: (bool, shrink, p-value).
-def significant(before: Fitted, after: Fitted) -> tuple[bool, float, float]:
-    shrink = 1.0 - after.hold_rms / before.hold_rms if before.hold_rms > 0 else 0.0
-    b, a = before.hold_blocks, after.hold_blocks
-    if b is None or a is None or len(a) != len(b) or len(a) == 0:
-        return False, shrink, 1.0
-    # one-sided Wilcoxon signed-rank test on the log ratio of each block's residual energy, over the blocks
-    # the model changes at all (ties, e.g. rest where a mechanics effect acts on nothing, carry no evidence):
-    # a log ratio weighs a quiet block's change like a busy one's, the ranks keep how large each change is
-    moved = np.abs(a - b) > 1e-9 * np.maximum(b, 1e-30)
-    if not moved.any():
-        return False, shrink, 1.0
-    ratio = np.log(np.maximum(a[moved], 1e-300) / np.maximum(b[moved], 1e-300))
-    p = float(wilcoxon(ratio, alternative="less").pvalue) if len(ratio) > 0 else 1.0
-    return bool(shrink >= MIN_SHRINK and p < P_SIGNIFICANT), float(shrink), float(p)

@@ -21,9 +21,8 @@ def _plain(v):
 
 
 # One fitted model: effects, parameters (per channel lists), RMS and shrink against the baseline.
-def fitted_dict(f, base, ds) -> dict:
-    from .fitting import significant
-    sig, shrink, p = significant(base, f)
+def fitted_dict(f, ds) -> dict:
+    sig, shrink, p = f.vs_base
     effects = []
     for cand, vals in f.model:
         params = {}
@@ -57,9 +56,13 @@ def to_dict(d) -> dict:
                            "supply_at_start_Pa": float(e.nuis0.supply0), "notes": e.log.notes}
                           for e in ds.entries]},
         "baseline": {"fit_rms": d.baseline.fit_rms, "holdout_rms": d.baseline.hold_rms},
-        "chosen": fitted_dict(d.chosen, d.baseline, ds) if d.chosen else None,
+        "chosen": fitted_dict(d.chosen, ds) if d.chosen else None,
         "transfer_ratio": d.transfer,
-        "ranking": [fitted_dict(f, d.baseline, ds) for f in d.ranking],
+        "pairs": [fitted_dict(f, ds) for f in d.pairs],
+        "significance": {"holdout_s": ds.hold_seconds, "block_s": ds.block,
+                         "blocks": len(d.baseline.hold_blocks), "weak": bool(d.notes)},
+        "notes": d.notes,
+        "ranking": [fitted_dict(f, ds) for f in d.ranking],
         "skipped": d.skipped,
         "where": {"before": d.where_before, "after": d.where_after},
         "seconds": d.seconds,

@@ -8,17 +8,18 @@ import numpy as np
 
 from ..errors import SoftgripError
 from ..logs import Log, read_log
+from ..protocol import SETTINGS
 
 CONTINUOUS_MODES = (3, 4, 5)   # PID, TRAJECTORY, POT_DUTY: the duty is recomputed every tick (protocol modes)
-FIRMWARE_DEFAULTS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "sensor_zero": 0.04,
-                     "sensor_slope": 1.2858e-6}
 
 
 @dataclass
 class LogData:
     """One log: time (N,) from 0, duty (N, n) 0..1, pump (N,) 0/1, pressure (N, n) Pa, angle (N, n) rad or None,
-    supply (N,) Pa or None, settings (firmware values used to rebuild the valve sequence); continuous (N, n)
-    true where the channel's duty is recomputed every tick (closed loop, potentiometer) rather than held."""
+    supply (N,) Pa or None, settings {name: value, or a list per channel} as the sidecar gives them (what it does
+    not give is the firmware's default, `setting`); continuous (N, n) true where the channel's duty is
+    recomputed every tick (closed loop, potentiometer) rather than held; exhaust (N, n) the 2/2 exhaust valve's
+    commanded duty or None (3/2 rigs)."""
     name: str
     time: np.ndarray
     duty: np.ndarray
@@ -29,6 +30,15 @@ class LogData:
     settings: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     continuous: np.ndarray | None = None
+    exhaust: np.ndarray | None = None
+
+    # Value of a firmware setting for channel ch (0-based; per-channel settings are lists in the sidecar),
+    # the firmware's default (the schema's table) when the sidecar does not give it.
+    def setting(self, name: str, ch: int = 0) -> float:
+        v = self.settings.get(name, SETTINGS[name].default)
+        if isinstance(v, (list, tuple)):
+            v = v[min(ch, len(v) - 1)] if v else SETTINGS[name].default
+        return float(v)
 
     @property
     def channels(self) -> int:
@@ -51,18 +61,24 @@ class LogData:
         cut = lambda a: None if a is None else a[i0:i1]
         return LogData(self.name, self.time[i0:i1], self.duty[i0:i1], self.pump[i0:i1], self.pressure[i0:i1],
                        cut(self.angle), cut(self.supply), dict(self.settings), list(self.notes),
-                       cut(self.continuous))
+                       cut(self.continuous), cut(self.exhaust))
 
 
-# First value of a setting from the sidecar (per-channel settings are lists; channel 1 first).
-def _setting(meta: dict, name: str):
-    s = (meta.get("settings") or {}).get(name, FIRMWARE_DEFAULTS[name])
-    if isinstance(s, (list, tuple)):
-        s = s[0] if s else FIRMWARE_DEFAULTS[name]
-    try:
-        return float(s)
-    except (TypeError, ValueError):
-        raise SoftgripError(f"sidecar setting {name} is not a number: {s!r}") from None
+# The sidecar's firmware settings the schema knows, as numbers (a list per channel where the sidecar gives one);
+# raises SoftgripError on a value that is not a number. Unknown keys are left out.
+def _settings(meta: dict) -> dict:
+    raw = meta.get("settings") or {}
+    if not isinstance(raw, dict):
+        raise SoftgripError("the sidecar's settings are not a table of name: value")
+    out = {}
+    for name, v in raw.items():
+        if name not in SETTINGS:
+            continue
+        try:
+            out[name] = [float(x) for x in v] if isinstance(v, (list, tuple)) else float(v)
+        except (TypeError, ValueError):
+            raise SoftgripError(f"sidecar setting {name} is not a number: {v!r}") from None
+    return out
 
 
 # Converts a softgrip.logs.Log into LogData; raises SoftgripError when it cannot be replayed.
@@ -93,17 +109,29 @@ def from_log(log: Log) -> LogData:
     pump = (_fill(pump[:, None])[:, 0] > 0.5).astype(float)
     pressure = np.asarray(log.pressure, dtype=float)
     angle = None if log.angle is None or np.all(np.isnan(log.angle)) else np.asarray(log.angle, dtype=float)
+    settings = _settings(log.meta)
     supply = None
     flags = np.nan_to_num(np.asarray(log.flags, dtype=float)).astype(np.int64)
-    if np.any(flags & 4) or float((log.meta.get("settings") or {}).get("supply_fitted", 0) or 0) >= 0.5:
-        supply = np.asarray(log.supply, dtype=float)
+    ps = np.asarray(log.supply, dtype=float)
+    fitted = np.any(flags & 4) or float(np.atleast_1d(settings.get("supply_fitted", 0.0))[0]) >= 0.5
+    # a supply column counts where the flags or settings say a sensor is fitted, or where it plainly moves
+    if np.isfinite(ps).sum() >= 20 and (fitted or float(np.nanstd(ps)) > 1e3):
+        supply = ps
     if log.frames_lost:
         notes.append(f"{log.frames_lost} telemetry frames lost (inputs held over the gaps)")
-    settings = {k: _setting(log.meta, k) for k in FIRMWARE_DEFAULTS}
     mode = np.nan_to_num(np.asarray(log.mode, dtype=float), nan=1.0)
     continuous = np.isin(mode.astype(np.int64), CONTINUOUS_MODES)
+    if str(log.meta.get("duty_logged", "commanded")) == "latched":
+        continuous[:] = False      # the on-time latched at each period start: a held value, not a sample
+        notes.append("duty_logged latched: the duty is the on-time fraction latched at each period start")
+    exhaust = getattr(log, "exhaust_duty", None)
+    if exhaust is not None:
+        exhaust = np.asarray(exhaust, dtype=float)
+        exhaust = None if np.all(np.isnan(exhaust)) else np.clip(_fill(exhaust), 0.0, 1.0)
+    if np.all(np.isnan(pressure)):
+        raise SoftgripError(f"{name}: every pressure value is blank")
     return LogData(name, t - t[0], np.clip(duty, 0.0, 1.0), pump, pressure, angle, supply, settings, notes,
-                   continuous)
+                   continuous, exhaust)
 
 
 # Fills NaNs by holding the previous value (zero before the first).

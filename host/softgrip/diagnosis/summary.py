@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .verdict import MIN_SHRINK, transfer_fails
+
 
 def _fmt_params(f, ds) -> str:
     parts = []
@@ -19,7 +21,6 @@ def _fmt_params(f, ds) -> str:
 
 # Multi-line human summary: verdict, gap against the floor, ranking, where, the chosen fit.
 def summary(d) -> str:
-    from .fitting import significant
     ds = d.dataset
     lines = [f"verdict: {d.verdict} (confidence {d.confidence})"
              + (f" -> {' + '.join(d.effects)}" if d.effects else "")]
@@ -31,29 +32,29 @@ def summary(d) -> str:
     for w in d.where_before["pointer"]:
         lines.append(f"  where: {w['signal']}: points to {w['subsystem']} ({'; '.join(w['why'])})")
     if d.chosen:
-        sig, shrink, p = significant(d.baseline, d.chosen)
+        sig, shrink, p = d.chosen.vs_base
         lines.append(f"chosen: {' + '.join(d.chosen.names)}: held-out {d.chosen.hold_rms:.2f} x floor, "
                      f"shrink {shrink:.0%} (signed-rank test p = {p:.2g})")
         lines.append("    " + _fmt_params(d.chosen, ds))
         if d.transfer is not None:
-            from .engine import FLOOR_RATIO, TRANSFER_MAX
-            bad = d.transfer > TRANSFER_MAX and d.chosen.hold_rms > FLOOR_RATIO
             lines.append(f"  transfer: refitted on the held-out data the residual would be {d.transfer:.2f}x smaller"
                          + (" -- the held-out data want other parameters (a drift, or an effect outside the "
-                            "library): confidence low" if bad else ""))
+                            "library): confidence low" if transfer_fails(d.transfer, d.chosen.hold_rms) else ""))
     if d.verdict == "unexplained" and d.ranking:
-        from .dataset import BLOCK
-        from .fitting import MIN_SHRINK
         best = d.ranking[0]
-        sig, shrink, p = significant(d.baseline, best)
+        sig, shrink, p = best.vs_base
         if shrink >= MIN_SHRINK:
             lines.append(f"  note: {best.names[0]} shrinks the held-out residual by {shrink:.0%}, but over "
-                         f"{len(best.hold_blocks)} held-out blocks of {BLOCK:g} s the signed-rank test gives p = {p:.2g} "
-                         f"(needs < 0.05): longer held-out data would decide it")
+                         f"{len(best.hold_blocks)} held-out blocks of {ds.block:g} s the signed-rank test gives "
+                         f"p = {p:.2g} (needs < 0.05)")
+    for note in d.notes:
+        lines.append(f"  note: {note}")
     lines.append("ranking (single effects, held-out residual x floor, shrink):")
     for f in d.ranking[:8]:
-        sig, shrink, p = significant(d.baseline, f)
+        sig, shrink, p = f.vs_base
         lines.append(f"  {f.names[0]:<20} {f.hold_rms:7.2f}  {shrink:6.0%}{'  *' if sig else ''}")
+    for f in d.pairs[:3]:
+        lines.append(f"  pair {' + '.join(f.names):<34} {f.hold_rms:7.2f}")
     for name, why in d.skipped.items():
         lines.append(f"  {name:<20} not tried: {why}")
     lines.append(f"({d.seconds:.1f} s)")

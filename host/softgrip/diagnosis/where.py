@@ -37,18 +37,21 @@ def breakdown(ds: Dataset, model, phases=None) -> dict:
                 a = acc.setdefault(key, {"signal": s, "r": [], "meas": [], "sim": [], "duty": [], "pump": [],
                                          "t": [], "p": [], "via_p": []})
                 ch = 0 if s == "supply" else c
-                a["r"].append((meas[:, c] - sim[:, c])[use])
-                a["meas"].append(meas[use, c])
-                a["sim"].append(sim[use, c])
-                a["duty"].append(e.log.duty[rows, ch][use])
-                a["pump"].append(e.log.pump[rows][use])
-                a["t"].append(e.log.time[rows][use])
+                u = use & e.valid[s][rows, c]
+                if "pressure" in cmp and s == "angle":
+                    u = u & e.valid["pressure"][rows, c]
+                a["r"].append((meas[:, c] - sim[:, c])[u])
+                a["meas"].append(meas[u, c])
+                a["sim"].append(sim[u, c])
+                a["duty"].append(e.log.duty[rows, ch][u])
+                a["pump"].append(e.log.pump[rows][u])
+                a["t"].append(e.log.time[rows][u])
                 p = cmp["pressure"][0][:, ch] if "pressure" in cmp else meas[:, c]
-                a["p"].append(p[use])
+                a["p"].append(p[u])
                 if s == "angle" and "pressure" in cmp:
                     # the angle residual the pressure residual would cause through the model's dtheta/dp
                     pm, ps = cmp["pressure"][0][:, c], cmp["pressure"][1][:, c]
-                    a["via_p"].append((angle_slope(ds, c, ps) * (pm - ps))[use])
+                    a["via_p"].append((angle_slope(ds, c, ps) * (pm - ps))[u])
     total = sum(float(np.sum(np.concatenate(a["r"]) ** 2 / ds.floor[a["signal"]] ** 2)) for a in acc.values())
     rate = ds.entries[0].log.rate
     out = {"signals": {}, "total_energy_floor_units": total}

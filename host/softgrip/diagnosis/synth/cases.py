@@ -12,6 +12,7 @@ import numpy as np
 from ...logs import columns
 from ...material.laws import Yeoh, law_from_dict, law_to_dict
 from ...plant import PlantConfig
+from ...protocol import SETTINGS as FIRMWARE_SETTINGS
 from ...plant.config import RHO_ANR, TubeConfig
 from ...plant.plant import angle_table
 from .experiments import experiment
@@ -21,7 +22,9 @@ IN_LIBRARY = ("sensor_offset_gain", "supply_sag", "sensor_lag", "valve_timing", 
               "pump", "polytropic", "creep", "hysteresis", "stiffening", "payload")
 OUT_OF_LIBRARY = ("valve_thermal_drift", "sensor_crosstalk", "exhaust_check_valve")
 MECHANICS = ("creep", "hysteresis", "stiffening", "payload")
-SETTINGS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "sensor_zero": 0.04, "sensor_slope": 1.2858e-6}
+# The firmware settings a synthetic log's sidecar records (the firmware's defaults, from the schema's table).
+SETTINGS = {name: FIRMWARE_SETTINGS[name].default for name in ("pwm_hz", "min_pulse", "filter_tau", "sensor_zero",
+                                                               "sensor_slope")}
 
 
 @dataclass

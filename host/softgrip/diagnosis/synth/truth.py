@@ -2,7 +2,8 @@
 
 The nominal arrays (P, GP, T) come from softgrip.plant.Plant so that a truth plant without effects is the
 diagnosis model's plant; every hidden effect is implemented in truth_kernel.c, independently of the
-diagnosis candidates (see docs/diagnosis.md, "Validation")."""
+diagnosis candidates (see docs/diagnosis.md, "Validation"). The firmware around it -- valve driver, sensor
+filter, transfer and calibration -- is the firmware's own code (softgrip.firmware_rules)."""
 from __future__ import annotations
 
 import math
@@ -11,10 +12,10 @@ import numpy as np
 
 from ...plant import Plant, PlantConfig
 from ...plant import layout as L
+from ...firmware_rules import TICK, Rules
 from .truth_build import load
 from .truth_layout import NTG, NTP, TG, TG_NEUTRAL, TP, TP_NEUTRAL
 
-TICK = 1e-3            # s, firmware tick
 STEP = 0.1e-3          # s, truth integration step
 
 
@@ -44,32 +45,31 @@ class TruthPlant:
             self.TG[TG[name]] = v
 
     # Runs the firmware + plant for duty (n_ticks, n) and pump (n_ticks,) at 1 kHz; samples every `decim` ticks.
+    # The valve states come from the firmware's own driver and the readings go through its own sensor path
+    # (softgrip.firmware_rules) with these settings; each channel's PWM phase is its "phase" parameter.
     def run(self, duty, pump, settings: dict, rng: np.random.Generator, noise_v: float = 0.003,
             decim: int = 5, supply_fitted: bool = False) -> dict:
         duty = np.ascontiguousarray(duty, dtype=float).reshape(-1, self.n)
         n_ticks = len(duty)
         pump = np.ascontiguousarray(pump, dtype=float).reshape(n_ticks)
+        rules = Rules(settings, self.n)
+        coils = rules.coils(duty, self.TP[:, TP["phase"]].astype(np.int32)).astype(float)
         tg = self.TG.copy()
-        pwm_hz = float(settings.get("pwm_hz", 20.0))
-        tg[TG["period"]] = max(2, int(1000.0 / pwm_hz + 0.5))
-        tg[TG["minpulse"]] = min(int(float(settings.get("min_pulse", 0.004)) * 1000 + 0.5), int(tg[TG["period"]]) // 2)
-        tau = float(settings.get("filter_tau", 0.002))
-        tg[TG["alpha"]] = int(1024.0 * TICK / (tau + TICK) + 0.5) / 1024.0
-        tg[TG["decim"]] = decim
-        tg[TG["supply"]] = 1.0 if supply_fitted else 0.0
         tg[TG["zero"]] = self.cfg.sensor.offset
         tg[TG["slope"]] = self.cfg.sensor.gain
         tg[TG["t0"]] = self.cfg.temperature
         tg[TG["h"]] = STEP
         noise = np.ascontiguousarray(rng.normal(0.0, noise_v, (n_ticks, self.n + 1)))
-        n_out = math.ceil(n_ticks / decim)
-        o_p, o_th, o_duty, o_true = (np.zeros((n_out, self.n)) for _ in range(4))
-        o_ps = np.zeros(n_out)
+        o_raw = np.zeros((n_ticks, self.n + 1))
+        o_th, o_true = np.zeros((n_ticks, self.n)), np.zeros((n_ticks, self.n))
         got = load().truth_run(self.n, n_ticks, np.ascontiguousarray(self.P), np.ascontiguousarray(self.GP),
-                               np.ascontiguousarray(self.T), np.ascontiguousarray(self.TP), tg, duty, pump, noise,
-                               o_p, o_th, o_ps, o_duty, o_true)
+                               np.ascontiguousarray(self.T), np.ascontiguousarray(self.TP), tg,
+                               np.ascontiguousarray(coils), pump, noise, o_raw, o_th, o_true)
         if got < 0:
             raise ValueError("truth kernel: too many channels")
+        p, ps = rules.sensors(o_raw[:, :self.n], o_raw[:, self.n] if supply_fitted else None)
+        sl = slice(0, n_ticks, decim)
+        n_out = len(range(0, n_ticks, decim))
         t = np.arange(n_out) * decim * TICK
-        return {"time": t, "pressure": o_p, "angle": o_th, "supply": o_ps, "duty": o_duty,
-                "pump": pump[::decim][:n_out], "true_pressure": o_true}
+        return {"time": t, "pressure": p[sl], "angle": o_th[sl], "supply": ps[sl] if supply_fitted else np.zeros(n_out),
+                "duty": duty[sl], "pump": pump[sl], "true_pressure": o_true[sl]}

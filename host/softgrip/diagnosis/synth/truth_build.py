@@ -28,6 +28,6 @@ def load():
         raise SoftgripError("the synthetic-log generator needs a C compiler (cc or gcc)")
     lib = ctypes.CDLL(str(out))
     lib.truth_run.restype = ctypes.c_int
-    lib.truth_run.argtypes = [ctypes.c_int, ctypes.c_int] + [_DP] * 13
+    lib.truth_run.argtypes = [ctypes.c_int, ctypes.c_int] + [_DP] * 11
     _LIB = lib
     return lib

@@ -1,7 +1,8 @@
 /* Truth plant of the diagnosis validation: the nominal pneumatics and finger dynamics of softgrip.plant
  * (same equations, fixed 0.1 ms Euler steps) plus hidden effects written in a different or higher-fidelity
  * form than the diagnosis candidates (distributed tube line, coil current model, laminar leak, heat transfer,
- * Prony creep, Bouc-Wen hysteresis, ...), and the firmware's sensing and soft-PWM path at a 1 kHz tick.
+ * Prony creep, Bouc-Wen hysteresis, ...), sampled by an ideal 10-bit ADC at the 1 kHz tick. The firmware's own
+ * valve driver and sensor path (softgrip.firmware_rules) run around it in truth.py.
  * Parameter layout: synth/truth_layout.py. Built and loaded by synth/truth_build.py. */
 #include <math.h>
 #include <stdint.h>
@@ -20,7 +21,7 @@ enum { TP_DV, TP_GAIN, TP_LAG1, TP_LAG2, TP_COIL_TAU, TP_COIL_ON, TP_COIL_OFF, T
        TP_XTALK, TP_CRACK, TP_PHASE, TP_TUBE_VT, NTP };
 /* truth global parameters */
 enum { TG_SAG_PUMP, TG_SAG_COIL, TG_SAG_TAU, TG_PUMP_F, TG_PUMP_ALPHA, TG_PUMP_PMAX_F, TG_VREF, TG_H,
-       TG_PERIOD, TG_MINPULSE, TG_ALPHA, TG_DECIM, TG_SUPPLY, TG_ZERO, TG_SLOPE, TG_T0, NTG };
+       TG_ZERO, TG_SLOPE, TG_T0, NTG };
 #define MAXSEG 8
 #define MAXCH 8
 #define R_AIR 287.05
@@ -33,47 +34,20 @@ static double poly_p(double m, double v, const double *gp) {
 }
 
 typedef struct {
-    double m, tg, th, om, lag1, lag2, coil_i, coil_t, tcoil, z, cr[3], seg[MAXSEG], y, pg, vprev;
-    int cmd, act, drv_on, phase, on_ticks, since;
+    double m, tg, th, om, lag1, lag2, coil_i, coil_t, tcoil, z, cr[3], seg[MAXSEG], pg, vprev;
+    int cmd, act;
 } Chan;
 
-/* firmware valve_pwm.h on_ticks_fast: duty x round(period 65536 / 10000), rounded >> 16 */
-static int on_ticks_for(double duty, int period, int mp) {
-    int d = (int)(duty * 10000.0 + 0.5), on, off;
-    long scale = (long)((float)period * (65536.0f / 10000.0f) + 0.5f);
-    if (d > 10000) d = 10000;
-    if (d < 0) d = 0;
-    on = (int)(((long)d * scale + 0x8000L) >> 16);
-    if (on > period) on = period;
-    if (on > 0 && on < mp) on = (on * 2 >= mp) ? mp : 0;
-    off = period - on;
-    if (off > 0 && off < mp) on = (off * 2 >= mp) ? period - mp : period;
-    return on;
-}
-
-/* firmware valve_pwm.cpp Driver::step (no hit-and-hold) */
-static int pwm_step(Chan *c, double duty, int period, int mp) {
-    int d = (int)(duty * 10000.0 + 0.5), want;
-    if (c->phase >= period) c->phase = 0;
-    if (c->phase == 0) c->on_ticks = on_ticks_for(duty, period, mp);
-    if (d <= 0) want = 0;
-    else if (d >= 10000) want = 1;
-    else want = c->phase < c->on_ticks;
-    c->phase++;
-    if (want != c->drv_on && c->since >= mp) { c->drv_on = want; c->since = 0; }
-    if (c->since < 60000) c->since++;
-    return c->drv_on;
-}
-
-/* Runs n_ticks firmware ticks of 1 ms; every decim ticks writes a telemetry sample. */
+/* Runs n_ticks ticks of 1 ms with the valve states coils[tick * n + c] (the firmware's driver, computed by the
+ * caller with softgrip.firmware_rules); writes per tick the 10-bit readings the firmware samples at the tick's
+ * start (o_raw[tick * (n + 1) + c], the supply sensor last), the finger angle and the true gauge pressure. */
 int truth_run(int n, int n_ticks, const double *P, const double *GP, const double *T, const double *TP,
-              const double *TG, const double *duty, const double *pump, const double *noise,
-              double *o_p, double *o_th, double *o_ps, double *o_duty, double *o_true) {
+              const double *TG, const double *coils_in, const double *pump, const double *noise,
+              double *o_raw, double *o_th, double *o_true) {
     Chan ch[MAXCH];
     double ms, rail = 1.0, h = TG[TG_H], patm = GP[G_PATM], rho_anr = GP[G_RHO_ANR], rl = GP[G_RLAM];
-    double ys = 0.0, pslag = 0.0, t0 = TG[TG_T0];
-    int period = (int)TG[TG_PERIOD], mp = (int)TG[TG_MINPULSE], decim = (int)TG[TG_DECIM];
-    int nsub = (int)(0.001 / h + 0.5), k, c, j, s_out = 0, primed = 0;
+    double pslag = 0.0, t0 = TG[TG_T0];
+    int nsub = (int)(0.001 / h + 0.5), k, c, j;
     if (n > MAXCH) return -1;
     memset(ch, 0, sizeof ch);
     for (c = 0; c < n; c++) {
@@ -84,51 +58,37 @@ int truth_run(int n, int n_ticks, const double *P, const double *GP, const doubl
         ch[c].tg = t0;
         ch[c].tcoil = 0.0;
         for (j = 0; j < nseg; j++) ch[c].seg[j] = GP[G_RHO_A] * tp[TP_TUBE_VOL] / nseg;
-        ch[c].phase = (int)tp[TP_PHASE] % period;
-        ch[c].since = 60000;
-        ch[c].on_ticks = on_ticks_for(duty[c], period, mp);
         ch[c].coil_t = 1.0;
     }
     ms = GP[G_RHO_A] * GP[G_VS];
     for (k = 0; k < n_ticks; k++) {
         double pmp = pump[k], coils = 0.0, vclean[MAXCH];
-        /* firmware: sample sensors (ADC, 10 bit against vref), filter, convert; then PWM */
+        /* the firmware samples the sensors (10 bit against vref) at the tick's start, then drives the coils */
         for (c = 0; c < n; c++) {
             const double *tp = TP + c * NTP;
             double pin = (tp[TP_LAG1] > 0.0) ? ch[c].lag2 : ch[c].lag1;
             vclean[c] = 5.0 * rail * (TG[TG_ZERO] + TG[TG_SLOPE] * tp[TP_GAIN] * pin) + tp[TP_DV];
         }
-        for (c = 0; c < n; c++) {
-            const double *tp = TP + c * NTP;
-            double v = vclean[c], raw;
-            if (tp[TP_XTALK] != 0.0 && c > 0) v += tp[TP_XTALK] * (vclean[c - 1] - vclean[c]);
+        for (c = 0; c <= n; c++) {
+            double v, raw;
+            if (c < n) {
+                const double *tp = TP + c * NTP;
+                v = vclean[c];
+                if (tp[TP_XTALK] != 0.0 && c > 0) v += tp[TP_XTALK] * (vclean[c - 1] - vclean[c]);
+            } else {
+                v = 5.0 * rail * (TG[TG_ZERO] + TG[TG_SLOPE] * pslag);
+            }
             v += noise[(size_t)k * (n + 1) + c];
             raw = floor(v / TG[TG_VREF] * 1024.0 + 0.5);  /* datasheet ideal ADC: first step at 0.5 LSB */
             if (raw < 0) raw = 0;
             if (raw > 1023) raw = 1023;
-            ch[c].y = primed ? ch[c].y + (raw - ch[c].y) * TG[TG_ALPHA] : raw;
+            o_raw[(size_t)k * (n + 1) + c] = raw;
         }
-        if (TG[TG_SUPPLY] > 0.5) {
-            double v = 5.0 * rail * (TG[TG_ZERO] + TG[TG_SLOPE] * pslag) + noise[(size_t)k * (n + 1) + n], raw;
-            raw = floor(v / TG[TG_VREF] * 1024.0 + 0.5);  /* datasheet ideal ADC: first step at 0.5 LSB */
-            if (raw < 0) raw = 0;
-            if (raw > 1023) raw = 1023;
-            ys = primed ? ys + (raw - ys) * TG[TG_ALPHA] : raw;
-        }
-        primed = 1;
         for (c = 0; c < n; c++) {
-            ch[c].cmd = pwm_step(&ch[c], duty[(size_t)k * n + c], period, mp);
+            ch[c].cmd = coils_in[(size_t)k * n + c] > 0.5;
             coils += ch[c].cmd;
-        }
-        if (k % decim == 0) {
-            for (c = 0; c < n; c++) {
-                o_p[(size_t)s_out * n + c] = (ch[c].y / 1024.0 - TG[TG_ZERO]) / TG[TG_SLOPE];
-                o_th[(size_t)s_out * n + c] = ch[c].th;
-                o_duty[(size_t)s_out * n + c] = duty[(size_t)k * n + c];
-                o_true[(size_t)s_out * n + c] = ch[c].pg;
-            }
-            o_ps[s_out] = TG[TG_SUPPLY] > 0.5 ? (ys / 1024.0 - TG[TG_ZERO]) / TG[TG_SLOPE] : 0.0;
-            s_out++;
+            o_th[(size_t)k * n + c] = ch[c].th;
+            o_true[(size_t)k * n + c] = ch[c].pg;
         }
         /* physics over the tick */
         for (j = 0; j < nsub; j++) {
@@ -240,5 +200,5 @@ int truth_run(int n, int n_ticks, const double *P, const double *GP, const doubl
             if (ms < 1e-15) ms = 1e-15;
         }
     }
-    return s_out;
+    return n_ticks;
 }

@@ -11,7 +11,7 @@ TP_NEUTRAL = {"gain": 1.0, "csup_f": 1.0, "cexh_f": 1.0, "bsup": -1.0, "ct1": 1.
               "drift_tau": 1.0}
 
 TG_NAMES = ("sag_pump", "sag_coil", "sag_tau", "pump_f", "pump_alpha", "pump_pmax_f", "vref", "h",
-            "period", "minpulse", "alpha", "decim", "supply", "zero", "slope", "t0")
+            "zero", "slope", "t0")
 TG = {name: i for i, name in enumerate(TG_NAMES)}
 NTG = len(TG_NAMES)
 TG_NEUTRAL = {"pump_f": 1.0, "pump_alpha": 1.0, "pump_pmax_f": 1.0, "vref": 5.0}

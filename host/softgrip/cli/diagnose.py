@@ -20,6 +20,7 @@ def register(sub) -> None:
                    help="held-out log(s) for scoring")
     p.add_argument("--report", metavar="DIR", help="write report.md, diagnosis.json and plots here")
     p.add_argument("--json", action="store_true", help="print the diagnosis as JSON instead of the summary")
+    p.add_argument("--candidates", metavar="NAME,...", help="try only these candidate effects (default: all)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=handler)
 
@@ -46,7 +47,15 @@ def handler(args) -> int:
         except (ValueError, TypeError, KeyError) as exc:
             raise SoftgripError(f"{args.model}: {exc}") from None
     progress = None if args.quiet else (lambda text: print(f"diagnose: {text}", file=sys.stderr, flush=True))
-    d = diagnose(logs, holdout=holdout, config=cfg, progress=progress)
+    names = None
+    if args.candidates:
+        from ..diagnosis.candidates import library
+        known = [c.name for c in library(cfg or PlantConfig())]
+        names = [n.strip() for n in args.candidates.split(",") if n.strip()]
+        unknown = [n for n in names if n not in known]
+        if unknown:
+            raise SoftgripError(f"unknown candidate(s) {', '.join(unknown)}; known: {', '.join(known)}")
+    d = diagnose(logs, holdout=holdout, config=cfg, candidates=names, progress=progress)
     if args.report:
         from ..diagnosis.report import write_report
         path = write_report(d, args.report)

@@ -69,14 +69,15 @@ def test_leak_is_named_on_its_channel(cases):
 
 
 def test_model_error_terms(cases):
-    from softgrip.diagnosis.dataset import Dataset, _rest_rows
+    from softgrip.diagnosis.dataset import Dataset
+    from softgrip.diagnosis.split import rest_rows
     from softgrip.diagnosis.logdata import load
     from softgrip.plant import PlantConfig
     fit, hold = cases["none"]
     ds = Dataset([load(fit)], [load(hold)], PlantConfig())
     e = ds.entries[0]
     assert all(np.isfinite(v).all() for v in e.var.values())
-    rest = _rest_rows(e.log)[:, 0] & (e.log.time > 2.0)
+    rest = rest_rows(e.log)[:, 0] & (e.log.time > 2.0)
     assert np.sqrt(np.median(e.var["pressure"][rest, 0])) < 0.1 * ds.floor["pressure"]   # nothing moves at rest
     # the Richardson correction brings the replay closer to one at an 8x finer sub-step
     h = e.sim.substep

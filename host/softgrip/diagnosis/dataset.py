@@ -1,5 +1,6 @@
-"""The data the diagnosis compares: logs with fitting and held-out rows, their replays, the noise floor,
-and the residual of a model (a list of candidate effects with parameter values)."""
+"""The data the diagnosis compares: logs with fitting and held-out rows (split.py), their nuisance (nuisance.py)
+and floor (floor.py), and the replayed signals and normalised residual of a model (a list of candidate effects
+with parameter values)."""
 from __future__ import annotations
 
 import copy
@@ -8,38 +9,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
-from ..plant import PlantConfig
-from .logdata import LogData
+from ..errors import SoftgripError
 from ..firmware_rules import TICK
+from ..plant import PlantConfig
+from .floor import model_error, noise_floor
+from .logdata import LogData
+from .nuisance import Nuisance, fit_nuisance
 from .simulate import Simulator
+from .split import assign, block_length, row_masks, valid_rows
 
-WARMUP = 0.5          # s at the start of each log left out (the replay starts at rest)
-PHASE_WINDOW = 20.0   # s of each log used to fit the nuisance (PWM phase, initial supply pressure)
-SUPPLY_GRID = 7       # grid points 0..pump dead-head of the initial supply pressure search
-JUMP_WINDOW = 0.015   # s after a duty jump to/from 0 or 1 left out (there the timing linearisation fails)
-SHIFT_TICKS = 2       # ticks of the +- command shift that measures the frame-timing sensitivity
-CORRECTION_DOUBT = 0.5  # share of the discretisation correction kept as model uncertainty
-BLOCK = 2.0           # s, held-out blocks of the significance test (shorter for short held-out data)
-MIN_BLOCK = 0.5       # s, the shortest block (several PWM periods and sensor time constants)
-BLOCKS_WANTED = 12    # blocks the held-out data are cut into at least, while blocks stay >= MIN_BLOCK
 SIGNALS = ("pressure", "angle", "supply")
-
-
-@dataclass
-class Nuisance:
-    """What a log does not record but the replay needs: the soft-PWM phase per channel (ticks from the first
-    row to a period start), the supply pressure (Pa gauge) when the log starts and, for closed-loop rows
-    (duty recomputed every tick, logged every few), whether the duty latched at a period start is better
-    rebuilt by holding the next row's value or by interpolating between rows."""
-    phase: np.ndarray
-    supply0: float = 0.0
-    interpolate: bool = False
-
-    def key(self) -> tuple:
-        return tuple(int(x) for x in self.phase) + (round(float(self.supply0)), bool(self.interpolate))
-
-    def same(self, other: "Nuisance") -> bool:
-        return self.key() == other.key()
 
 
 @dataclass
@@ -62,33 +41,17 @@ class Dataset:
                  fit_seconds: float = 120.0, substep: float = 0.5e-3):
         self.config = copy.deepcopy(config)
         self.entries: list[Entry] = []
-        self.split = ""
-        if holdout:
-            pairs = [(lg, "fit") for lg in logs] + [(lg, "hold") for lg in holdout]
-            self.split = f"{len(logs)} fitting log(s), {len(holdout)} held-out log(s)"
-        elif len(logs) >= 2:
-            pairs = [(lg, "fit") for lg in logs[:-1]] + [(logs[-1], "hold")]
-            self.split = f"{len(logs) - 1} fitting log(s); the last log ({logs[-1].name}) held out"
-        else:
-            pairs = [(logs[0], "split")]
-            self.split = f"one log: fitted on the first part (up to {fit_seconds:.0f} s, at most half), scored on the rest"
+        pairs, self.split = assign(logs, holdout, fit_seconds)
         chans = {lg.channels for lg, _ in pairs}
         if len(chans) != 1:
-            raise ValueError(f"the logs have different channel counts: {sorted(chans)}")
+            raise SoftgripError(f"the logs have different channel counts: {sorted(chans)}")
         self.channels = chans.pop()
         for lg, role in pairs:
             sim = Simulator(lg, self.config, substep=min(self.config.max_substep, substep))
-            ok = (lg.time >= WARMUP) & ~_jump_rows(lg)
-            if role == "fit":
-                fit, hold = ok, np.zeros_like(ok)
-            elif role == "hold":
-                fit, hold = np.zeros_like(ok), ok
-            else:
-                cut = min(lg.duration / 2.0, fit_seconds)
-                fit, hold = ok & (lg.time < cut), ok & (lg.time >= cut)
+            fit, hold = row_masks(lg, role, fit_seconds)
             last = np.flatnonzero(fit)
             fit_ticks = int(sim.sample_tick[last[-1]]) + 2 if len(last) else 0
-            self.entries.append(Entry(lg, sim, fit, hold, fit_ticks, valid=_valid_rows(lg, sim.period, lg.rate)))
+            self.entries.append(Entry(lg, sim, fit, hold, fit_ticks, valid=valid_rows(lg, sim.period, lg.rate)))
         self.active = np.zeros(self.channels, dtype=bool)
         for e in self.entries:
             self.active |= e.log.active()
@@ -96,14 +59,21 @@ class Dataset:
                     "angle": any(e.log.angle is not None for e in self.entries),
                     "supply": all(e.log.supply is not None for e in self.entries)}
         self.hold_seconds = float(sum(e.hold.sum() / e.log.rate for e in self.entries))
-        self.block = float(np.clip(self.hold_seconds / BLOCKS_WANTED, MIN_BLOCK, BLOCK))
+        self.block = block_length(self.hold_seconds)
         self.period_rows = [max(1, int(round(e.log.rate * e.sim.period * TICK))) for e in self.entries]
         self._cache: dict = {}
-        for e, nu in zip(self.entries, self.fit_nuisance()):
+        for e, nu in zip(self.entries, fit_nuisance(self)):
             e.nuis0 = nu
+        self.clear_cache()
+        self.floor, self.noise = noise_floor(self)
+        model_error(self)
+
+    def clear_cache(self) -> None:
         self._cache.clear()
-        self.floor = self.noise_floor()
-        self.model_error()
+
+    # The nuisance of every log fitted for `model` (nuisance.fit_nuisance), from `start` if given.
+    def fit_nuisance(self, model=(), start=None) -> list:
+        return fit_nuisance(self, model, start)
 
     # --- replay and signals ------------------------------------------------------------------------
     # Simulated signals at the log rows for a model (list of (Candidate, values)) and ticks n_ticks.
@@ -203,156 +173,11 @@ class Dataset:
             return np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros(0, int)
         return np.concatenate(parts), np.concatenate(chans), np.concatenate(rowid), np.concatenate(entry)
 
-    # --- nuisance: PWM phase, initial supply, noise floor ---------------------------------------------
-    # Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel
-    # (grid, then 1-tick refinement; for closed-loop logs with both duty rebuild rules, keeping the better),
-    # then the initial supply pressure (grid, then Brent; kept at 0 unless that helps by more than 2 %).
-    # The nominal model's become each entry's nuis0.
-    def fit_nuisance(self, model=(), start=None) -> list:
-        out = []
-        for k, e in enumerate(self.entries):
-            P = e.sim.period
-            n_ticks = min(e.sim.n_ticks, int(PHASE_WINDOW / TICK))
-            rows = np.flatnonzero((e.sim.sample_tick < n_ticks) & (e.log.time >= WARMUP))
-            nu0 = Nuisance(np.zeros(self.channels, dtype=int)) if start is None else start[k]
-            if len(rows) < 10 or P <= 1:
-                out.append(nu0)
-                continue
-            s0 = nu0.supply0
-            rules = (False, True) if e.log.continuous is not None and e.log.continuous.any() else (False,)
-            fits = [self._fit_phase(k, model, n_ticks, s0, interp) for interp in rules]
-            best, cur, interp, cost = min(fits, key=lambda f: float(np.sum(f[1][self.active])))
-            out.append(Nuisance(best, self._fit_supply0(lambda p0: float(np.sum(cost(best, p0)[self.active]))), interp))
-        return out
-
-    # Soft-PWM phase per channel for one duty rebuild rule: grid, then 1-tick refinement. Returns
-    # (phase, cost per channel, rule, cost function).
-    def _fit_phase(self, k: int, model, n_ticks: int, s0: float, interp: bool):
-        e = self.entries[k]
-        P = e.sim.period
-
-        def cost(phase, supply0=None):
-            sig = self.simulate(k, model, n_ticks, Nuisance(np.asarray(phase, dtype=int),
-                                                             s0 if supply0 is None else supply0, interp))
-            use = e.log.time[sig["rows"]] >= WARMUP
-            r = e.log.pressure[sig["rows"][use]] - sig["pressure"][use]
-            return np.nanmean(r * r, axis=0)
-
-        step = max(1, P // 10)
-        grid = list(range(0, P, step))
-        costs = np.array([cost(np.full(self.channels, g)) for g in grid])
-        best = np.array(grid)[np.argmin(costs, axis=0)]
-        cur = cost(best)
-        for d in [x for x in range(-step + 1, step) if x != 0]:
-            trial = (best + d) % P
-            c2 = cost(trial)
-            better = c2 < cur
-            best = np.where(better, trial, best)
-            cur = np.where(better, c2, cur)
-        return best, cur, interp, cost
-
-    # Initial supply pressure (Pa gauge) minimising cost(p0): 0 unless a grid + Brent search does 2 % better.
-    def _fit_supply0(self, cost) -> float:
-        from scipy.optimize import minimize_scalar
-        grid = np.linspace(0.0, self.config.pump.max_pressure, SUPPLY_GRID)
-        costs = [cost(g) for g in grid]
-        j = int(np.argmin(costs))
-        if j == 0:
-            return 0.0
-        res = minimize_scalar(cost, bounds=(grid[j - 1], grid[min(j + 1, len(grid) - 1)]), method="bounded",
-                              options={"xatol": 2e3, "maxiter": 8})
-        return float(res.x) if res.fun < 0.98 * costs[0] else 0.0
-
-    # Model-error terms of each entry from the nominal replay: a discretisation correction (Richardson:
-    # twice the change from halving the sub-step), the variance of the frame-timing uncertainty (each
-    # command change is known only to within a row interval: uniform, variance row^2 / 12) and, for rows
-    # in closed-loop modes, the square of the difference between the held and interpolated duty rebuilds plus
-    # the square of half the difference between the replays with the lower and with the higher neighbouring
-    # row latched at every period start (what the log cannot tell; large where the duty dithers across a
-    # min-pulse rounding step, e.g. a PID holding near full duty: on-time period - min_pulse or the whole period).
-    def model_error(self) -> None:
-        for k, e in enumerate(self.entries):
-            e.corr = None
-            sim = e.sim
-            interp = bool(e.nuis0.interpolate)
-            sim.set_shift(0, interp)
-            sim.set_phase(e.nuis0.phase)
-            sim.supply0 = e.nuis0.supply0
-            h = sim.substep
-            base, fine = sim.run(), sim.run(substep=h / 2.0)
-            e.corr = {s: 2.0 * (fine[s] - base[s]) for s in ("reading", "angle", "supply")}
-            sim.set_shift(SHIFT_TICKS, interp)
-            late = sim.run()
-            sim.set_shift(-SHIFT_TICKS, interp)
-            early = sim.run()
-            alt = lo = hi = None
-            if e.log.continuous is not None and e.log.continuous.any():
-                sim.set_shift(0, not interp)
-                alt = sim.run()
-                sim.set_shift(0, interp, -1)
-                lo = sim.run()
-                sim.set_shift(0, interp, 1)
-                hi = sim.run()
-            sim.set_shift(0, interp)
-            idx = sim.sample_tick
-            m = self.period_rows[k]
-            row_ticks = (1.0 / e.log.rate) / TICK
-            var = {}
-            for s, key in (("pressure", "reading"), ("angle", "angle"), ("supply", "supply")):
-                sens = (late[key] - early[key]) / (2.0 * SHIFT_TICKS)
-                sens = sens[idx] if sens.ndim == 2 else sens[idx][:, None]
-                corr = e.corr[key][idx] if e.corr[key].ndim == 2 else e.corr[key][idx][:, None]
-                timing = uniform_filter1d(sens, m, axis=0, mode="nearest") ** 2 * row_ticks ** 2 / 12.0
-                disc = uniform_filter1d(CORRECTION_DOUBT * corr, m, axis=0, mode="nearest") ** 2
-                var[s] = timing + disc
-                if alt is not None:
-                    # PID / trajectory duty changes every tick but is logged every few: the period starts
-                    # latch values the log does not hold; the other rebuild rule measures how much it matters
-                    for d in (alt[key][idx] - base[key][idx], 0.5 * (hi[key][idx] - lo[key][idx])):
-                        var[s] = var[s] + uniform_filter1d(d if d.ndim == 2 else d[:, None], m, axis=0,
-                                                           mode="nearest") ** 2
-            e.var = var
-        self._cache.clear()
-
     # Per-row scale (signal units) of the residual of entry k: noise floor and model uncertainty combined.
     def scale(self, k: int, s: str, rows) -> np.ndarray:
         e = self.entries[k]
         v = e.var[s][rows] if e.var is not None else 0.0
         return np.sqrt(self.floor[s] ** 2 + v)
-
-    # Noise-and-quantisation floor (signal units) of the period-averaged comparison, from the data.
-    def noise_floor(self) -> dict:
-        sig_p, sig_a, sig_s = [], [], []
-        lsb = 1.0 / (1024.0 * self.entries[0].log.setting("sensor_slope"))
-        m = self.period_rows[0]
-        for e in self.entries:
-            lg = e.log
-            rest = _rest_rows(lg)
-            for c in range(lg.channels):
-                r = rest[:, c] & (lg.time >= WARMUP) & np.isfinite(lg.pressure[:, c])
-                if r.sum() >= 50:
-                    x = lg.pressure[r, c]
-                    sig_p.append(np.std(x - np.median(x)))
-                    if lg.angle is not None and np.isfinite(lg.angle[r, c]).sum() >= 50:
-                        sig_a.append(np.nanstd(lg.angle[r, c]))
-                else:
-                    sig_p.append(_mad_noise(lg.pressure[:, c]))
-                    if lg.angle is not None:
-                        sig_a.append(_mad_noise(lg.angle[:, c]))
-            if lg.supply is not None:
-                sig_s.append(_mad_noise(lg.supply))
-        sp = float(np.median(sig_p)) if sig_p else lsb
-        floor = {"pressure": float(np.sqrt(sp * sp / m + lsb * lsb / 12.0))}
-        sa = float(np.median(sig_a)) if sig_a else np.radians(0.5)
-        # the angle can be no better than the pressure it follows: add the pressure floor through dtheta/dp
-        pl = self.entries[0].sim.plant
-        slope = float(np.median(np.diff(pl.T[0][:8])) / pl.P[0, 12 + 7])
-        floor["angle"] = float(max(np.sqrt(sa * sa / m + (slope * floor["pressure"]) ** 2), np.radians(0.1)))
-        ss = float(np.median(sig_s)) if sig_s else sp
-        floor["supply"] = float(np.sqrt(ss * ss / m + lsb * lsb / 12.0))
-        self.noise = {"pressure_rms": sp, "angle_rms": sa, "supply_rms": ss, "lsb": lsb}
-        return floor
-
 
 # Quasi-static angle (rad) per channel at pressures p (rows, n_ch) from the plant's angle tables.
 def quasi_static_angle(plant, p) -> np.ndarray:
@@ -364,38 +189,6 @@ def quasi_static_angle(plant, p) -> np.ndarray:
     return out
 
 
-# Rows within JUMP_WINDOW after a duty jump to or from 0 or 1: the log cannot say within a frame when the
-# valve switched; later rows carry that as the frame-timing variance, these first ones are too non-linear.
-def _jump_rows(lg: LogData) -> np.ndarray:
-    d = lg.duty
-    jump = np.zeros(len(d), dtype=bool)
-    jump[1:] = np.any((np.abs(np.diff(d, axis=0)) > 0.3) & ((d[1:] <= 0) | (d[1:] >= 1) | (d[:-1] <= 0) |
-                                                             (d[:-1] >= 1)), axis=1)
-    n = max(1, int(JUMP_WINDOW * lg.rate))
-    hits = np.convolve(jump.astype(float), np.ones(n), mode="full")[:len(d)]
-    return hits > 0
-
-
-# Rows where a channel has been vented for at least 0.5 s and reads near zero (nothing but noise).
-def _rest_rows(lg: LogData) -> np.ndarray:
-    n = max(1, int(0.5 * lg.rate))
-    off = (lg.duty <= 0.0).astype(float)
-    run = uniform_filter1d(off, n, axis=0, origin=(n - 1) // 2, mode="nearest") >= 1.0 - 1e-9
-    return run & (np.abs(np.nan_to_num(lg.pressure, nan=1e9)) < 3000.0)
-
-
-# Rows whose signal and its whole PWM-period average (m rows centred) exist, per signal: (N, n) or (N, 1).
-def _valid_rows(lg: LogData, period_ticks: int, rate: float) -> dict:
-    m = max(1, int(round(rate * period_ticks * TICK)))
-    out = {}
-    for s, x in (("pressure", lg.pressure), ("angle", lg.angle), ("supply", lg.supply)):
-        if x is None:
-            continue
-        fin = np.isfinite(x if x.ndim == 2 else x[:, None])
-        out[s] = uniform_filter1d(fin.astype(float), m, axis=0, mode="nearest") > 1.0 - 1e-9
-    return out
-
-
 # Period average of a measured signal (m rows), ignoring missing values.
 def _period_mean(x: np.ndarray, m: int) -> np.ndarray:
     fin = np.isfinite(x)
@@ -404,7 +197,3 @@ def _period_mean(x: np.ndarray, m: int) -> np.ndarray:
     return np.where(cnt > 0, tot / np.maximum(cnt, 1e-12), 0.0)
 
 
-# Noise estimate of a signal from its second differences (robust to slow signal content).
-def _mad_noise(x: np.ndarray) -> float:
-    d = np.diff(x[np.isfinite(x)], 2)
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0)) if len(d) else 0.0

@@ -100,10 +100,7 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
         raise SoftgripError("diagnose needs at least one log")
     say(f"{len(fit_logs) + len(hold_logs)} log(s), {sum(lg.duration for lg in fit_logs + hold_logs):.0f} s: "
         "nominal replay, nuisance and floor")
-    try:
-        ds = Dataset(fit_logs, hold_logs, cfg, fit_seconds=fit_seconds)
-    except ValueError as exc:
-        raise SoftgripError(str(exc)) from None
+    ds = Dataset(fit_logs, hold_logs, cfg, fit_seconds=fit_seconds)
     if not ds.active.any():
         raise SoftgripError("no channel's valve was ever opened in these logs: nothing to diagnose")
     if not any(e.fit.any() for e in ds.entries) or not any(e.hold.any() for e in ds.entries):

@@ -6,12 +6,10 @@ diagnosis candidates (see docs/diagnosis.md, "Validation"). The firmware around 
 filter, transfer and calibration -- is the firmware's own code (softgrip.firmware_rules)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from ...plant import Plant, PlantConfig
-from ...plant import layout as L
 from ...firmware_rules import TICK, Rules
 from .truth_build import load
 from .truth_layout import NTG, NTP, TG, TG_NEUTRAL, TP, TP_NEUTRAL

@@ -39,6 +39,8 @@ class Candidate:
                                    # (output kind; a plant effect may have one too)
     stage: str = "sample"          # when apply runs: "tick" (before sampling) or "sample"
     starts: tuple = ()             # extra start points {param: value} (every channel) tried before the fit
+    retime: bool = False           # shifts the timing of the response: the PWM phase is refitted with it
+    min_channels: int = 1          # active channels it needs to be told apart from nothing
 
 
 # ---- plant effects -------------------------------------------------------------------------------------
@@ -49,7 +51,12 @@ def _valve_timing(v, cfg):
 
 def _valve_flow(v, cfg):
     return {}, {"valve.conductance": cfg.valve.conductance * v["supply_factor"],
+                "valve.critical_ratio": v["supply_b"],
                 "valve.exhaust_conductance": cfg.valve.exhaust_conductance * v["exhaust_factor"]}
+
+
+def _supply_coupling(v, cfg):
+    return {"pump.supply_volume": cfg.pump.supply_volume * v["volume_factor"]}, {}
 
 
 def _tube(v, cfg):
@@ -126,9 +133,29 @@ def _stiffening(sig, v, ctx):
     sig["angle"] = th / (1.0 + v["beta"] * th * th)
 
 
+PAYLOAD_ITERATIONS = 3    # fixed-point passes: the load's lever depends on the drooped shape
+
+
+# Gravity on a load at the tip of a constant-curvature finger mounted at `mount` rad below the horizontal: its
+# moment about the base, over the bending stiffness, is torque x the lever (tip position across gravity per
+# length): cos(mount) sin(theta)/theta + sin(mount) (1 - cos theta)/theta. Horizontal (mount 0) the lever is
+# longest at rest, so the finger droops at rest; hanging down (mount pi/2) it vanishes at rest.
 def _payload(sig, v, ctx):
-    th = sig["angle"]
-    sig["angle"] = th - v["torque"] * np.sin(0.5 * th)
+    th0 = sig["angle"]
+    th = th0.copy()
+    for _ in range(PAYLOAD_ITERATIONS):
+        th = th0 - v["torque"] * payload_lever(th, v["mount"])
+    sig["angle"] = th
+
+
+# Tip lever of a constant-curvature arc of unit length bent by theta, mounted `mount` rad below the horizontal.
+def payload_lever(theta, mount) -> np.ndarray:
+    t = np.asarray(theta, dtype=float)
+    small = np.abs(t) < 1e-6
+    ts = np.where(small, 1.0, t)
+    sinc = np.where(small, 1.0 - t * t / 6.0, np.sin(ts) / ts)
+    vers = np.where(small, 0.5 * t, (1.0 - np.cos(ts)) / ts)
+    return np.cos(mount) * sinc + np.sin(mount) * vers
 
 
 # Play (backlash) operator of half-width r: the output follows x but lags by r when x reverses.
@@ -166,7 +193,7 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   (Param("tau", "s", 0.0, 0.3, 0.0,
                          scale=0.02, doc="extra first-order lag of the reading"),),
                   ("pressure",), "Extra first-order sensor lag (long sensor port, slow filter).",
-                  apply=_sensor_lag, stage="tick"),
+                  apply=_sensor_lag, stage="tick", retime=True),
         Candidate("valve_timing", "valve", "plant",
                   (Param("delay_on", "s", 0.0, 0.04, v.delay_on,
                          scale=3e-3, doc="coil energised -> open"),
@@ -177,21 +204,31 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   # a dead time longer than the PWM's off-pulses keeps the valve open: flat ground for the
                   # gradient, so the fit starts from the best of a few dead-time pairs
                   starts=tuple({"delay_on": a, "delay_off": b} for a in (v.delay_on, 8e-3, 12e-3)
-                               for b in (6e-3, 12e-3, 20e-3))),
+                               for b in (6e-3, 12e-3, 20e-3)), retime=True),
         Candidate("valve_flow", "valve", "plant",
                   (Param("supply_factor", "1", 0.15, 3.0, 1.0,
                          scale=0.3, doc="P->A sonic conductance / nominal"),
+                   Param("supply_b", "1", 0.02, 0.6, v.critical_ratio,
+                         scale=0.1, doc="P->A critical pressure ratio (the fill curve's shape near the supply)"),
                    Param("exhaust_factor", "1", 0.15, 3.0, 1.0,
                          scale=0.3, doc="A->R sonic conductance / nominal")),
-                  ("pressure", "angle", "supply"), "Valve flow capacity (ISO 6358 C) differs from nominal.",
+                  ("pressure", "angle", "supply"), "Valve flow capacity (ISO 6358 C and b) differs from nominal: "
+                  "C scales the fill and vent rates, b the shape of the fill curve as the chamber nears the supply "
+                  "(what tells a valve from a weak supply when no supply pressure is logged).",
                   edits=_valve_flow),
+        Candidate("supply_coupling", "pump", "plant",
+                  (Param("volume_factor", "1", 0.05, 20.0, 1.0, scope="global",
+                         scale=0.5, doc="supply volume (pump head, manifold, tubing to the valves) / nominal"),),
+                  ("pressure", "angle", "supply"), "Channels drawing on one supply disturb each other through "
+                  "its pressure: the smaller the supply volume, the deeper one channel's fill pulls the others' "
+                  "supply down.", edits=_supply_coupling, min_channels=2),
         Candidate("tube", "tubing", "plant",
                   (Param("length", "m", 0.05, 6.0, t.length,
                          scale=1.0, doc="valve-to-finger tube length"),
                    Param("inner_diameter", "m", 1.0e-3, 6.0e-3, t.inner_diameter,
                          scale=0.5e-3, doc="tube bore")),
                   ("pressure", "angle", "supply"), "Tube volume and resistance (lumped: volume pi D^2 L / 4, "
-                  "conductance from the bore and friction) in series with the valve.", edits=_tube),
+                  "conductance from the bore and friction) in series with the valve.", edits=_tube, retime=True),
         Candidate("leak", "chamber", "plant",
                   (Param("conductance", "m^3/(s Pa)", 0.0, 3e-9, 0.0,
                          scale=1e-10, doc="ISO 6358 C of a leak through an orifice (b = 0.5)"),
@@ -239,8 +276,12 @@ def library(cfg: PlantConfig) -> list[Candidate]:
                   ("angle",), "Strain stiffening beyond Neo-Hookean: theta' = theta / (1 + beta theta^2).",
                   apply=_stiffening),
         Candidate("payload", "finger mechanics", "output",
-                  (Param("torque", "rad", 0.0, 2.0, 0.0,
-                         scale=0.2, doc="payload moment / bending stiffness"),),
-                  ("angle",), "Payload or gravity torque at the tip (rigid-link lever): "
-                  "theta' = theta - torque sin(theta / 2).", apply=_payload),
+                  (Param("torque", "rad", -2.0, 2.0, 0.0,
+                         scale=0.1, doc="load moment at the straight finger / bending stiffness"),
+                   Param("mount", "rad", 0.0, np.pi / 2, 0.0,
+                         scale=0.3, doc="finger axis below the horizontal at rest (0 horizontal, pi/2 hanging)")),
+                  ("angle",), "Gravity on a tip load or the finger's own mass: theta' = theta - torque x lever(theta', "
+                  "mount), the lever of a constant-curvature arc across gravity; nonzero at rest unless the "
+                  "finger hangs.", apply=_payload,
+                  starts=tuple({"torque": t, "mount": m} for t in (0.1, -0.1) for m in (0.0, 1.2))),
     ]

@@ -19,7 +19,7 @@ from .summary import summary
 from .verdict import PAIR_GAIN, WEAK_BLOCKS, FLOOR_RATIO, grade, significant, transfer_fails
 from .where import breakdown
 
-PAIR_POOL = 4          # the best this many single effects are combined in pairs
+PAIR_POOL = 3          # the best this many single effects are combined in pairs
 
 
 @dataclass
@@ -122,6 +122,9 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
             continue
         if not [s for s in cand.signals if ds.has[s]]:
             skipped[cand.name] = f"needs a logged {' or '.join(cand.signals)} signal"
+            continue
+        if int(ds.active.sum()) < cand.min_channels:
+            skipped[cand.name] = f"needs {cand.min_channels} active channels"
             continue
         tried.append(cand)
     tried.sort(key=_cost_order)

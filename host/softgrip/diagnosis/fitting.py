@@ -77,7 +77,7 @@ def _values(cands, slots, x, n_ch, start=None):
 
 # Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted.
 # free_from: candidates before this index keep their `start` values (forward selection adds one effect).
-# Each log's nuisance (PWM phase, initial supply) is fitted again with the candidate (PHASE_ROUNDS alternations).
+# Each log's PWM phase is refitted with a candidate that retimes the response (PHASE_ROUNDS alternations).
 # role "hold" fits on the held-out rows instead (the transfer check: how much better would they be fitted there);
 # local: from `start` only, nuisance kept (no declared start points, no phase refits).
 def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev: int = 10,
@@ -142,14 +142,15 @@ def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev
         return J
 
     x = x0
+    rounds = PHASE_ROUNDS if any(c.retime for c in cands[free_from:]) else 0
     if len(slots):
-        for rnd in range(PHASE_ROUNDS + 1):
+        for rnd in range(rounds + 1):
             # solved in units of each parameter's typical size (scipy's xtol test is not scale-aware)
             sol = least_squares(lambda z: fun(z * xs), x / xs, jac=lambda z: jac(z * xs) * xs,
                                 bounds=(lo / xs, hi / xs), method="trf",
                                 max_nfev=max_nfev if rnd == 0 else REFIT_NFEV, xtol=1e-3, ftol=1e-4)
             x = np.clip(sol.x * xs, lo, hi)
-            if rnd == PHASE_ROUNDS or local:
+            if rnd == rounds or local:
                 break
             new = ds.fit_nuisance(list(zip(cands, _values(cands, slots, x, n_ch, start))), start=phases)
             if all(a.same(b) for a, b in zip(new, phases)):

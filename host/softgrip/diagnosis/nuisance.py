@@ -11,6 +11,7 @@ from .split import WARMUP
 
 PHASE_WINDOW = 20.0   # s of each log used to fit the nuisance (PWM phase, initial supply pressure)
 SUPPLY_GRID = 7       # grid points 0..pump dead-head of the initial supply pressure search
+LOCAL_TICKS = 5       # ticks a phase may move when refitted with a candidate
 
 
 @dataclass
@@ -33,7 +34,8 @@ class Nuisance:
 # Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel
 # (grid, then 1-tick refinement; for closed-loop logs with both duty rebuild rules, keeping the better),
 # then the initial supply pressure (grid, then Brent; kept at 0 unless that helps by more than 2 %).
-# The nominal model's become each entry's nuis0.
+# The nominal model's become each entry's nuis0. From `start` (a refit with a candidate) only the phase moves,
+# by up to LOCAL_TICKS, with the start's duty rule and initial supply.
 def fit_nuisance(ds, model=(), start=None) -> list:
     out = []
     for k, e in enumerate(ds.entries):
@@ -45,6 +47,10 @@ def fit_nuisance(ds, model=(), start=None) -> list:
             out.append(nu0)
             continue
         s0 = nu0.supply0
+        if start is not None:
+            best = _refine(ds, k, model, n_ticks, nu0, LOCAL_TICKS)
+            out.append(Nuisance(best, s0, nu0.interpolate))
+            continue
         rules = (False, True) if e.log.continuous is not None and e.log.continuous.any() else (False,)
         fits = [_fit_phase(ds, k, model, n_ticks, s0, interp) for interp in rules]
         best, cur, interp, cost = min(fits, key=lambda f: float(np.sum(f[1][ds.active])))
@@ -68,14 +74,33 @@ def _fit_phase(ds, k: int, model, n_ticks: int, s0: float, interp: bool):
     grid = list(range(0, P, step))
     costs = np.array([cost(np.full(ds.channels, g)) for g in grid])
     best = np.array(grid)[np.argmin(costs, axis=0)]
+    best, cur = _walk(cost, best, step - 1, P)
+    return best, cur, interp, cost
+
+
+# Each channel's phase moved by -reach..reach ticks (all channels tried together, each keeps what helps it).
+def _walk(cost, best, reach: int, period: int):
     cur = cost(best)
-    for d in [x for x in range(-step + 1, step) if x != 0]:
-        trial = (best + d) % P
+    for d in [x for x in range(-reach, reach + 1) if x != 0]:
+        trial = (best + d) % period
         c2 = cost(trial)
         better = c2 < cur
         best = np.where(better, trial, best)
         cur = np.where(better, c2, cur)
-    return best, cur, interp, cost
+    return best, cur
+
+
+# The phase of `nu` refined by up to `reach` ticks for `model`.
+def _refine(ds, k: int, model, n_ticks: int, nu: Nuisance, reach: int) -> np.ndarray:
+    e = ds.entries[k]
+
+    def cost(phase):
+        sig = ds.simulate(k, model, n_ticks, Nuisance(np.asarray(phase, dtype=int), nu.supply0, nu.interpolate))
+        use = e.log.time[sig["rows"]] >= WARMUP
+        r = e.log.pressure[sig["rows"][use]] - sig["pressure"][use]
+        return np.nanmean(r * r, axis=0)
+
+    return _walk(cost, np.asarray(nu.phase, dtype=int), reach, e.sim.period)[0]
 
 # Initial supply pressure (Pa gauge) minimising cost(p0): 0 unless a grid + Brent search does 2 % better.
 def _fit_supply0(ds, cost) -> float:

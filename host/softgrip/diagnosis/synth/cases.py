@@ -90,7 +90,7 @@ def draw_effect(name: str, rng: np.random.Generator, cfg: PlantConfig):
         c10 = law.shear_modulus / 2.0
         return {}, {}, law_to_dict(Yeoh(c10, c10 * u(0.05, 0.15), c10 * u(0.0, 0.01)))
     if name == "payload":
-        return {"payload_a": u(0.2, 0.6)}, {}, None
+        return {"payload_a": u(0.1, 0.3), "payload_m": u(0.0, 1.5)}, {}, None
     if name == "valve_thermal_drift":
         return {"drift_k": u(0.3, 0.5), "drift_tau": u(10.0, 30.0)}, {}, None
     if name == "sensor_crosstalk":

@@ -18,7 +18,7 @@ enum { G_PATM, G_K, G_RHO_A, G_RHO_ANR, G_QFREE, G_PMAX, G_PUMP_SCALE, G_VS, G_H
 enum { TP_DV, TP_GAIN, TP_LAG1, TP_LAG2, TP_COIL_TAU, TP_COIL_ON, TP_COIL_OFF, TP_CSUP_F, TP_BSUP, TP_CEXH_F,
        TP_TUBE_N, TP_TUBE_VOL, TP_TUBE_C, TP_VALVE_C, TP_VALVE_CE, TP_LEAK_K, TP_THERM_TAU,
        TP_CG1, TP_CG2, TP_CG3, TP_CT1, TP_CT2, TP_CT3, TP_HYST_Z, TP_PAYLOAD_A, TP_DRIFT_K, TP_DRIFT_TAU,
-       TP_XTALK, TP_CRACK, TP_PHASE, TP_TUBE_VT, NTP };
+       TP_XTALK, TP_CRACK, TP_PHASE, TP_TUBE_VT, TP_PAYLOAD_M, NTP };
 /* truth global parameters */
 enum { TG_SAG_PUMP, TG_SAG_COIL, TG_SAG_TAU, TG_PUMP_F, TG_PUMP_ALPHA, TG_PUMP_PMAX_F, TG_VREF, TG_H,
        TG_ZERO, TG_SLOPE, TG_T0, NTG };
@@ -175,7 +175,10 @@ int truth_run(int n, int n_ticks, const double *P, const double *GP, const doubl
                 }
                 s->vprev = thq;
                 if (tp[TP_PAYLOAD_A] > 0.0) {
-                    double th = s->th, lever = fabs(th) > 1e-6 ? (1.0 - cos(th)) / th : 0.5 * th;
+                    /* tip load on an arc mounted payload_m below the horizontal: its moment arm across gravity */
+                    double th = s->th, m = tp[TP_PAYLOAD_M], lever;
+                    if (fabs(th) > 1e-6) lever = cos(m) * sin(th) / th + sin(m) * (1.0 - cos(th)) / th;
+                    else lever = cos(m) + sin(m) * 0.5 * th;
                     target -= tp[TP_PAYLOAD_A] * lever;
                 }
                 dv = p[DV_DTH] * s->om * h;

@@ -3,7 +3,7 @@
 TP_NAMES = ("dv", "gain", "lag1", "lag2", "coil_tau", "coil_on", "coil_off", "csup_f", "bsup", "cexh_f",
             "tube_n", "tube_vol", "tube_c", "valve_c", "valve_ce", "leak_k", "therm_tau",
             "cg1", "cg2", "cg3", "ct1", "ct2", "ct3", "hyst_z", "payload_a", "drift_k", "drift_tau",
-            "xtalk", "crack", "phase", "tube_vt")
+            "xtalk", "crack", "phase", "tube_vt", "payload_m")
 TP = {name: i for i, name in enumerate(TP_NAMES)}
 NTP = len(TP_NAMES)
 # Neutral (no-effect) value of each per-channel truth parameter.

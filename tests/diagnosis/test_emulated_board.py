@@ -78,3 +78,54 @@ def test_fault_free_pid_logs_show_no_significant_gap(tmp_path):
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert d["verdict"] == "no significant gap", (d["verdict"], d["baseline"], d["effects"])
+
+
+# Records fault-free PID logs (fitting, held-out) on freshly booted boards of a rig; returns their paths.
+def record_rig_pid_logs(tmp_path, plant_config, settings, fit_levels, held_levels):
+    from softgrip.settings_file import apply_settings
+    logs = []
+    for name, levels in (("fit", fit_levels), ("held", held_levels)):
+        with Emulator(backend="native", speed="realtime", plant_config=plant_config) as emu:
+            with Device.open(emu.port, timeout=20.0) as dev:
+                if settings:
+                    apply_settings(dev, settings)
+                logs.append(run_experiment(dev, pid_steps(name, levels), tmp_path / f"{name}.csv", progress=False))
+    return logs
+
+
+def diagnose_json(fit, held, model):
+    r = subprocess.run([sys.executable, "-m", "softgrip", "diagnose", str(fit), "--holdout", str(held), "--model",
+                        str(model), "--json", "--quiet"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def test_hold_pair_rig_replays_with_no_significant_gap(tmp_path):
+    require_tool("g++", "g++")
+    from softgrip.emulator import rigs
+    from softgrip.logs import Log
+    if "exhaust_duty" not in Log.__dataclass_fields__:
+        pytest.skip("needs log format 2 (the ch{i}_exhaust_duty column) to replay 2/2 pairs")
+    cfg = rigs.plant_config("hold-pair")
+    fit, held = record_rig_pid_logs(tmp_path, cfg, rigs.settings("hold-pair"),
+                                    [(40e3, 3.0), (80e3, 3.0), (60e3, 3.0)], [(50e3, 3.0), (70e3, 3.0)])
+    model = tmp_path / "hold-pair.toml"
+    cfg.dump(model)
+    d = diagnose_json(fit, held, model)
+    assert d["verdict"] == "no significant gap", (d["verdict"], d["baseline"], d["effects"])
+
+
+def test_regulated_supply_rig_replays_with_no_significant_gap(tmp_path):
+    require_tool("g++", "g++")
+    from softgrip.plant import PlantConfig
+    cfg = PlantConfig()
+    if getattr(getattr(cfg, "supply", None), "kind", None) is None:
+        pytest.skip("needs the plant's regulated supply ([supply] kind = \"regulated\")")
+    cfg.supply.kind = "regulated"
+    cfg.supply.set_pressure = 150e3
+    fit, held = record_rig_pid_logs(tmp_path, cfg, None, [(30e3, 3.0), (60e3, 3.0), (45e3, 3.0)],
+                                    [(40e3, 3.0), (55e3, 3.0)])
+    model = tmp_path / "regulated.toml"
+    cfg.dump(model)
+    d = diagnose_json(fit, held, model)
+    assert d["verdict"] == "no significant gap", (d["verdict"], d["baseline"], d["effects"])

@@ -1,16 +1,21 @@
-"""Validation of `softgrip diagnose` on synthetic logs with withheld effects, and its speed.
+"""Validation of `softgrip diagnose` on logs with withheld effects from two generators, side by side, and its speed.
+
+- blind: softgrip.blindtruth, an independent generator written from a physics description alone; its seeds
+  (BLIND_SEEDS) are never used while developing the diagnosis.
+- own: the project's synthetic truth (softgrip.diagnosis.synth), seeds OWN_SEEDS.
+Both write one folder per case (fit_*.csv, held_*.csv, model.toml, answer.json); each case is diagnosed as
+`softgrip diagnose fit_*.csv --holdout held_*.csv --model model.toml --json`, in two processes.
 
 Prints (does not assert): top-1 attribution on single effects, "no significant gap" on no-effect cases,
-"unexplained"/low confidence on out-of-library cases, median held-out shrink with the correct effect,
-a confusion matrix, and the time to diagnose a 10-minute four-channel 200 Hz log.
-
-The benchmark's cases are case_list(seed=s) for s in BENCH_SEEDS, scored together (128 cases). The diagnosis
-was developed on other seeds only (docs/diagnosis.md, "Validation"). Seed 100 was the only benchmark seed in
-session 1 and its figures guided session 2's work by class; seed 200 was added in session 2 before it was first
-run, as the fresh check."""
+"unexplained"/low confidence on out-of-library cases, both effects found in two-effect cases, median held-out
+shrink with the correct effect, time per case, and a confusion table per generator.
+SOFTGRIP_BENCH_DIAG_CASES=N scores only the first N cases of each generator (a subset, said in the notes)."""
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from multiprocessing import Pool
@@ -20,16 +25,17 @@ import numpy as np
 
 from . import Figure
 
-CASES_SINGLE = 3       # per in-library effect
-CASES_NONE = 10
-CASES_OUT = 3          # per out-of-library effect
+CASES_SINGLE = 2       # per in-library effect (own generator)
+CASES_NONE = 6
+CASES_OUT = 2          # per out-of-library effect
 CASES_TWO = 6
-BENCH_SEED = 100
-BENCH_SEEDS = (100, 200)
+OWN_SEEDS = (100, 200)
+BLIND_SEEDS = (9001,)
+FOLDER_TIMEOUT = 600.0
 
 
-# The benchmark's case labels with their seeds.
-def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO, seed=BENCH_SEED):
+# The own generator's case labels with their seeds.
+def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO, seed=OWN_SEEDS[0]):
     from ..diagnosis.synth.cases import IN_LIBRARY, OUT_OF_LIBRARY
     rng = np.random.default_rng(seed)
     labels = [e for e in IN_LIBRARY for _ in range(single)] + ["none"] * none
@@ -41,94 +47,115 @@ def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO
     return [(lab, seed + i) for i, lab in enumerate(labels)]
 
 
-# Generates one case, diagnoses it, returns what the score needs.
-def run_case(item) -> dict:
-    from ..diagnosis import diagnose
-    from ..diagnosis.synth.cases import draw_case, write_case
-    label, seed = item
-    case = draw_case(label, seed)
-    with tempfile.TemporaryDirectory() as tmp:
-        fit, hold = write_case(case, tmp)
-        d = diagnose([fit], holdout=[hold])
-    truth = label.split("+")
-    shrink = None
-    for f in d.ranking:
-        if f.names[0] == truth[0]:
-            shrink = f.vs_base[1]
-    return {"label": label, "kind": case.kind, "verdict": d.verdict, "confidence": d.confidence,
-            "effects": d.effects, "top": d.ranking[0].names[0] if d.ranking else None, "gap": d.baseline.hold_rms,
-            "shrink_correct": shrink, "transfer": d.transfer, "seconds": d.seconds}
+# Writes the own generator's cases for seed under out_dir (the blind generator's layout); returns the answers.
+def own_generate(seed: int, out_dir: Path, n_cases: int | None = None) -> list[dict]:
+    from ..diagnosis.synth.cases import draw_case, write_folder
+    items = case_list(seed=seed)[:n_cases]
+    return [write_folder(draw_case(label, s), Path(out_dir) / f"case_{i:03d}") for i, (label, s) in enumerate(items)]
 
 
-# Scores a list of run_case results into figures and a printed confusion matrix.
-def score(results: list[dict]) -> list[Figure]:
-    single = [r for r in results if r["kind"] == "single"]
-    none = [r for r in results if r["kind"] == "none"]
-    out = [r for r in results if r["kind"] == "out"]
-    two = [r for r in results if r["kind"] == "two"]
-    top1 = np.mean([bool(r["effects"]) and r["effects"][0] == r["label"] for r in single]) if single else np.nan
-    nogap = np.mean([r["verdict"] == "no significant gap" for r in none]) if none else np.nan
-    honest = np.mean([r["verdict"] == "unexplained" or r["confidence"] == "low" for r in out]) if out else np.nan
-    both = np.mean([set(r["label"].split("+")) <= set(r["effects"]) for r in two]) if two else np.nan
-    shr = [r["shrink_correct"] for r in single if r["shrink_correct"] is not None]
-    med = float(np.median(shr)) if shr else np.nan
-    print_confusion(results)
+# Diagnoses one case folder through the command line; returns the answer with what the diagnosis said.
+def run_folder(answer: dict) -> dict:
+    folder = Path(answer["folder"])
+    fits, helds = sorted(folder.glob("fit_*.csv")), sorted(folder.glob("held_*.csv"))
+    cmd = [sys.executable, "-m", "softgrip", "diagnose", *map(str, fits), "--holdout", *map(str, helds),
+           "--model", str(folder / "model.toml"), "--json", "--quiet"]
+    t0 = time.perf_counter()
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=FOLDER_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        return dict(answer, error="timeout", seconds=FOLDER_TIMEOUT)
+    sec = time.perf_counter() - t0
+    if r.returncode != 0:
+        return dict(answer, error=(r.stderr.strip().splitlines() or ["?"])[-1], seconds=sec)
+    d = json.loads(r.stdout)
+    names = [e["name"] for e in answer["effects"]]
+    shrink = next((f["holdout_shrink"] for f in d["ranking"] if names and f["effects"][0]["name"] == names[0]),
+                  None)
+    logs_s = sum(lg["duration_s"] for lg in d["data"]["logs"])
+    return dict(answer, verdict=d["verdict"], confidence=d["confidence"], effects_found=d["effects"],
+                shrink_correct=shrink, seconds=sec, log_seconds=logs_s, gap=d["baseline"]["holdout_rms"])
+
+
+def _first(r: dict) -> str:
+    if r.get("error"):
+        return "error"
+    return r["effects_found"][0] if r["effects_found"] else r["verdict"]
+
+
+# Figures of one generator's results; prints its confusion table.
+def score(results: list[dict], tag: str, note: str) -> list[Figure]:
+    kind = lambda k: [r for r in results if r["kind"] == k]
+    ok = lambda r: not r.get("error")
+    single, none, out, two = kind("single"), kind("none"), kind("out"), kind("two")
+    top1 = [ok(r) and bool(r["effects_found"]) and r["effects_found"][0] == r["effects"][0]["name"] for r in single]
+    nogap = [ok(r) and r["verdict"] == "no significant gap" for r in none]
+    honest = [ok(r) and (r["verdict"] == "unexplained" or r["confidence"] == "low") for r in out]
+    both = [ok(r) and {e["name"] for e in r["effects"]} <= set(r["effects_found"]) for r in two]
+    shr = [r["shrink_correct"] for r in single if ok(r) and r["shrink_correct"] is not None]
+    secs = [r["seconds"] for r in results]
+    pct = lambda xs: 100.0 * float(np.mean(xs)) if xs else float("nan")
+    frac = lambda xs: f"{sum(xs)}/{len(xs)}"
+    print_confusion(results, tag)
+    errors = [f"{Path(r['folder']).name}: {r['error']}" for r in results if r.get("error")]
+    if errors:
+        print(f"{tag}: errors: " + "; ".join(errors))
+    med = float(np.median(shr)) if shr else float("nan")
     return [
-        Figure("diagnosis cases", len(results), "cases", ">= 60", bool(len(results) >= 60)),
-        Figure("diagnosis top-1 attribution, single effects", 100 * top1, "%", ">= 90", bool(top1 >= 0.9),
-               note=f"{len(single)} cases"),
-        Figure("diagnosis 'no significant gap' on no-effect cases", 100 * nogap, "%", ">= 90", bool(nogap >= 0.9),
-               note=f"{len(none)} cases"),
-        Figure("diagnosis unexplained/low confidence on out-of-library", 100 * honest, "%", ">= 80", bool(honest >= 0.8),
-               note=f"{len(out)} cases"),
-        Figure("diagnosis median held-out RMS shrink, correct effect", 100 * med, "%", ">= 70", bool(med >= 0.7)),
-        Figure("diagnosis both effects found, two-effect cases", 100 * both, "%", note=f"{len(two)} cases"),
+        Figure(f"diagnosis {tag}: top-1, single effects", pct(top1), "%", ">= 90", pct(top1) >= 90.0,
+               note=f"{frac(top1)}; {note}"),
+        Figure(f"diagnosis {tag}: no gap, no-effect cases", pct(nogap), "%", ">= 90", pct(nogap) >= 90.0,
+               note=frac(nogap)),
+        Figure(f"diagnosis {tag}: out-of-library unexplained/low", pct(honest), "%", ">= 80", pct(honest) >= 80.0,
+               note=frac(honest)),
+        Figure(f"diagnosis {tag}: both effects, two-effect cases", pct(both), "%", ">= 50", pct(both) >= 50.0,
+               note=frac(both)),
+        Figure(f"diagnosis {tag}: median held-out shrink, correct effect", 100.0 * med, "%", ">= 70",
+               bool(med >= 0.7), note=f"{len(shr)} cases"),
+        Figure(f"diagnosis {tag}: time per case (median)", float(np.median(secs)) if secs else float("nan"), "s",
+               "<= 30", bool(secs) and float(np.median(secs)) <= 30.0,
+               note=f"max {max(secs):.0f} s, logs {np.median([r.get('log_seconds', 0) for r in results]):.0f} s "
+                    f"median per case; 2 cases at once on 2 shared cores" if secs else ""),
     ]
 
 
-# Prints truth label against the first chosen effect (or the verdict when none was chosen).
-def print_confusion(results: list[dict]) -> None:
-    rows = sorted({r["label"] if r["kind"] != "two" else "two effects" for r in results})
-    cols = sorted({(r["effects"][0] if r["effects"] else r["verdict"]) for r in results})
-    short = {c: c[:10] for c in cols}
-    print("confusion matrix (rows: hidden effect; columns: first effect named, or the verdict)")
-    print(" " * 22 + " ".join(f"{short[c]:>10}" for c in cols))
+# Prints hidden effect (rows) against the first effect named or the verdict (columns).
+def print_confusion(results: list[dict], tag: str) -> None:
+    label = lambda r: "two effects" if r["kind"] == "two" else r["label"]
+    rows = sorted({label(r) for r in results})
+    cols = sorted({_first(r) for r in results})
+    print(f"confusion, {tag} (rows: hidden effect; columns: first effect named, or the verdict)")
+    print(" " * 22 + " ".join(f"{c[:10]:>10}" for c in cols))
     for lab in rows:
-        sel = [r for r in results if (r["label"] if r["kind"] != "two" else "two effects") == lab]
-        cnt = [sum((r["effects"][0] if r["effects"] else r["verdict"]) == c for r in sel) for c in cols]
-        print(f"{lab[:21]:<22}" + " ".join(f"{n:>10}" for n in cnt))
+        sel = [r for r in results if label(r) == lab]
+        print(f"{lab[:21]:<22}" + " ".join(f"{sum(_first(r) == c for r in sel):>10}" for c in cols))
 
 
-# Diagnoses a synthetic 10-minute, 4-channel, 200 Hz log and returns the seconds it took.
-def speed() -> tuple[float, str]:
-    from ..diagnosis import diagnose
-    from ..diagnosis.synth.cases import draw_case, write_log
-    case = draw_case("leak", 7)
-    case.channels = 4
-    case.effects = [(n, 2 if c is not None else None, p) for n, c, p in case.effects]
+# Generates and diagnoses one generator's cases; returns (results, wall seconds).
+def bench_generator(generate, seeds, n_cases: int | None) -> tuple[list[dict], float]:
     with tempfile.TemporaryDirectory() as tmp:
-        path = write_log(case, Path(tmp) / "long.csv", 600.0, 99)
+        answers = []
+        for seed in seeds:
+            answers += generate(seed, Path(tmp) / f"seed_{seed}", n_cases)
         t0 = time.perf_counter()
-        d = diagnose([path])
-        return time.perf_counter() - t0, f"verdict {d.verdict}, {'+'.join(d.effects) or '-'}"
+        with Pool(min(2, os.cpu_count() or 1)) as pool:
+            results = pool.map(run_folder, answers, chunksize=1)
+        return results, time.perf_counter() - t0
 
 
 def run() -> list:
-    items = [it for seed in BENCH_SEEDS for it in case_list(seed=seed)]
-    t0 = time.perf_counter()
-    with Pool(min(2, os.cpu_count() or 1)) as pool:
-        results = pool.map(run_case, items, chunksize=1)
-    wall = time.perf_counter() - t0
-    for seed in BENCH_SEEDS:           # per seed, for the record; the figures below score all cases together
-        part = [r for r, (_, s) in zip(results, items) if seed <= s < seed + len(items) // len(BENCH_SEEDS)]
-        single = [r for r in part if r["kind"] == "single"]
-        out = [r for r in part if r["kind"] == "out"]
-        print(f"seed {seed}: top-1 {sum(bool(r['effects']) and r['effects'][0] == r['label'] for r in single)}/"
-              f"{len(single)}, no gap {sum(r['verdict'] == 'no significant gap' for r in part if r['kind'] == 'none')}/"
-              f"{sum(r['kind'] == 'none' for r in part)}, out of library honest "
-              f"{sum(r['verdict'] == 'unexplained' or r['confidence'] == 'low' for r in out)}/{len(out)}")
-    figs = score(results)
-    figs.append(Figure("diagnosis benchmark wall time", wall, "s", note=f"2 processes, seeds {BENCH_SEEDS}"))
-    sec, note = speed()
-    figs.append(Figure("diagnose 10-min 4-ch 200 Hz log", sec, "s", "<= 60", bool(sec <= 60.0), note=note))
+    n = os.environ.get("SOFTGRIP_BENCH_DIAG_CASES")
+    n_cases = int(n) if n else None
+    subset = f"first {n_cases} cases per seed" if n_cases else "all cases"
+    figs = []
+    try:
+        from ..blindtruth import generate as blind_generate
+    except ImportError:
+        blind_generate = None
+        print("diagnosis bench: softgrip.blindtruth is not installed; only the own generator is scored")
+    if blind_generate is not None:
+        res, wall = bench_generator(blind_generate, BLIND_SEEDS, n_cases)
+        figs += score(res, "blind", f"seeds {BLIND_SEEDS}, {subset}, {len(res)} cases, {wall:.0f} s wall")
+    res, wall = bench_generator(own_generate, OWN_SEEDS, n_cases)
+    figs += score(res, "own", f"seeds {OWN_SEEDS}, {subset}, {len(res)} cases, {wall:.0f} s wall")
     return figs

@@ -171,3 +171,19 @@ def write_case(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: floa
     fit = write_log(case, folder / "fit.csv", fit_seconds, case.seed * 7 + 1, cfg)
     hold = write_log(case, folder / "holdout.csv", hold_seconds, case.seed * 7 + 2, cfg)
     return fit, hold
+
+
+# Writes a case in the layout of the blind validation generator (docs/diagnosis.md, "Validation"): fit_1.csv,
+# held_1.csv (+ sidecars), model.toml (the nominal rig) and answer.json; returns the answer dict with "folder".
+def write_folder(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: float = 30.0,
+                 cfg: PlantConfig | None = None) -> dict:
+    folder = Path(folder)
+    cfg = cfg or PlantConfig()
+    write_log(case, folder / "fit_1.csv", fit_seconds, case.seed * 7 + 1, cfg)
+    write_log(case, folder / "held_1.csv", hold_seconds, case.seed * 7 + 2, cfg)
+    cfg.dump(folder / "model.toml")
+    answer = {"label": case.label, "kind": case.kind,
+              "effects": [{"name": name, "channel": ch, "params": {k: float(v) for k, v in params.items()}}
+                          for name, ch, params in case.effects]}
+    (folder / "answer.json").write_text(json.dumps(answer, indent=2) + "\n")
+    return dict(answer, folder=str(folder))

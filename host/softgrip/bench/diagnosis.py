@@ -9,7 +9,8 @@ Both write one folder per case (fit_*.csv, held_*.csv, model.toml, answer.json);
 Prints (does not assert): top-1 attribution on single effects, "no significant gap" on no-effect cases,
 "unexplained"/low confidence on out-of-library cases, both effects found in two-effect cases, median held-out
 shrink with the correct effect, time per case, and a confusion table per generator.
-SOFTGRIP_BENCH_DIAG_CASES=N scores only the first N cases of each generator (a subset, said in the notes)."""
+SOFTGRIP_BENCH_DIAG_CASES=N scores N cases per seed (the own generator's spread evenly over its classes; the
+blind generator's n_cases), a subset said in the notes."""
 from __future__ import annotations
 
 import json
@@ -50,7 +51,9 @@ def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO
 # Writes the own generator's cases for seed under out_dir (the blind generator's layout); returns the answers.
 def own_generate(seed: int, out_dir: Path, n_cases: int | None = None) -> list[dict]:
     from ..diagnosis.synth.cases import draw_case, write_folder
-    items = case_list(seed=seed)[:n_cases]
+    items = case_list(seed=seed)
+    if n_cases is not None and n_cases < len(items):    # an evenly spread subset: every class keeps a share
+        items = [items[int(i)] for i in np.linspace(0, len(items) - 1, n_cases).round()]
     return [write_folder(draw_case(label, s), Path(out_dir) / f"case_{i:03d}") for i, (label, s) in enumerate(items)]
 
 
@@ -143,10 +146,23 @@ def bench_generator(generate, seeds, n_cases: int | None) -> tuple[list[dict], f
         return results, time.perf_counter() - t0
 
 
+# Diagnoses one own case with 3 min of logs (120 s fitting, 60 s held out; two channels, a leak on one), alone.
+def speed() -> Figure:
+    from ..diagnosis.synth.cases import draw_case, write_folder
+    case = draw_case("leak", 7)
+    case.channels = 2
+    case.effects = [(n, 1 if c is not None else None, p) for n, c, p in case.effects]
+    with tempfile.TemporaryDirectory() as tmp:
+        r = run_folder(write_folder(case, Path(tmp) / "speed", fit_seconds=120.0, hold_seconds=60.0))
+    found = r.get("error") or f"{r['verdict']}, {'+'.join(r['effects_found']) or '-'}"
+    return Figure("diagnosis: case of 3 min of logs (2 ch, leak), wall", r["seconds"], "s", "<= 30",
+                  r["seconds"] <= 30.0, note=f"{found}; 2 workers on 2 shared cores, CLI start included")
+
+
 def run() -> list:
     n = os.environ.get("SOFTGRIP_BENCH_DIAG_CASES")
     n_cases = int(n) if n else None
-    subset = f"first {n_cases} cases per seed" if n_cases else "all cases"
+    subset = f"subset of {n_cases} cases per seed" if n_cases else "all cases"
     figs = []
     try:
         from ..blindtruth import generate as blind_generate
@@ -158,4 +174,5 @@ def run() -> list:
         figs += score(res, "blind", f"seeds {BLIND_SEEDS}, {subset}, {len(res)} cases, {wall:.0f} s wall")
     res, wall = bench_generator(own_generate, OWN_SEEDS, n_cases)
     figs += score(res, "own", f"seeds {OWN_SEEDS}, {subset}, {len(res)} cases, {wall:.0f} s wall")
+    figs.append(speed())
     return figs

@@ -1,7 +1,6 @@
 """`diagnose`: baseline replay, single-effect fits, the pair search, verdict."""
 from __future__ import annotations
 
-import itertools
 import multiprocessing
 import os
 import time
@@ -19,7 +18,7 @@ from .summary import summary
 from .verdict import PAIR_GAIN, WEAK_BLOCKS, FLOOR_RATIO, grade, significant, transfer_fails
 from .where import breakdown
 
-PAIR_POOL = 3          # the best this many single effects are combined in pairs
+PAIR_PARTNERS = 5      # the best single effect is paired with each of the next this many significant ones
 
 
 @dataclass
@@ -163,11 +162,12 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
     return d
 
 
-# Every pair of the best PAIR_POOL significant single effects, fitted jointly from the singles' values; best first.
+# Pairs fitted jointly from the singles' values, best first: the best significant single effect with each of the
+# next PAIR_PARTNERS, and the second with the third (the best single may be a compromise between two effects).
 def _pairs(ds: Dataset, singles: list, workers: int, say) -> list:
-    pool = [f for f in singles if f.vs_base[0]][:PAIR_POOL]
-    jobs = [(a.candidates + b.candidates, a.values + b.values, 0, a.phases)
-            for a, b in itertools.combinations(pool, 2)]
+    pool = [f for f in singles if f.vs_base[0]][:PAIR_PARTNERS + 1]
+    combos = [(pool[0], b) for b in pool[1:]] + ([(pool[1], pool[2])] if len(pool) > 2 else [])
+    jobs = [(a.candidates + b.candidates, a.values + b.values, 0, a.phases) for a, b in combos]
     if not jobs:
         return []
     say(f"fitting {len(jobs)} pairs of effects")

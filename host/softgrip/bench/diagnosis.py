@@ -96,7 +96,7 @@ def score(results: list[dict], tag: str, note: str) -> list[Figure]:
     honest = [ok(r) and (r["verdict"] == "unexplained" or r["confidence"] == "low") for r in out]
     both = [ok(r) and {e["name"] for e in r["effects"]} <= set(r["effects_found"]) for r in two]
     shr = [r["shrink_correct"] for r in single if ok(r) and r["shrink_correct"] is not None]
-    secs = [r["seconds"] for r in results]
+    secs = [r["seconds"] for r in results if ok(r)]
     pct = lambda xs: 100.0 * float(np.mean(xs)) if xs else float("nan")
     frac = lambda xs: f"{sum(xs)}/{len(xs)}"
     print_confusion(results, tag)
@@ -124,7 +124,7 @@ def score(results: list[dict], tag: str, note: str) -> list[Figure]:
 
 # Prints hidden effect (rows) against the first effect named or the verdict (columns).
 def print_confusion(results: list[dict], tag: str) -> None:
-    label = lambda r: "two effects" if r["kind"] == "two" else r["label"]
+    label = lambda r: "two effects" if r["kind"] == "two" else (r["effects"][0]["name"] if r["effects"] else "none")
     rows = sorted({label(r) for r in results})
     cols = sorted({_first(r) for r in results})
     print(f"confusion, {tag} (rows: hidden effect; columns: first effect named, or the verdict)")

@@ -12,6 +12,7 @@ import numpy as np
 from ...logs import columns
 from ...material.laws import Yeoh, law_from_dict, law_to_dict
 from ...plant import PlantConfig
+from ...protocol import SETTINGS as FIRMWARE_SETTINGS
 from ...plant.config import RHO_ANR, TubeConfig
 from ...plant.plant import angle_table
 from .experiments import experiment
@@ -21,7 +22,9 @@ IN_LIBRARY = ("sensor_offset_gain", "supply_sag", "sensor_lag", "valve_timing", 
               "pump", "polytropic", "creep", "hysteresis", "stiffening", "payload")
 OUT_OF_LIBRARY = ("valve_thermal_drift", "sensor_crosstalk", "exhaust_check_valve")
 MECHANICS = ("creep", "hysteresis", "stiffening", "payload")
-SETTINGS = {"pwm_hz": 20.0, "min_pulse": 0.004, "filter_tau": 0.002, "sensor_zero": 0.04, "sensor_slope": 1.2858e-6}
+# The firmware settings a synthetic log's sidecar records (the firmware's defaults, from the schema's table).
+SETTINGS = {name: FIRMWARE_SETTINGS[name].default for name in ("pwm_hz", "min_pulse", "filter_tau", "sensor_zero",
+                                                               "sensor_slope")}
 
 
 @dataclass
@@ -87,7 +90,7 @@ def draw_effect(name: str, rng: np.random.Generator, cfg: PlantConfig):
         c10 = law.shear_modulus / 2.0
         return {}, {}, law_to_dict(Yeoh(c10, c10 * u(0.05, 0.15), c10 * u(0.0, 0.01)))
     if name == "payload":
-        return {"payload_a": u(0.2, 0.6)}, {}, None
+        return {"payload_a": u(0.1, 0.3), "payload_m": u(0.0, 1.5)}, {}, None
     if name == "valve_thermal_drift":
         return {"drift_k": u(0.3, 0.5), "drift_tau": u(10.0, 30.0)}, {}, None
     if name == "sensor_crosstalk":
@@ -168,3 +171,19 @@ def write_case(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: floa
     fit = write_log(case, folder / "fit.csv", fit_seconds, case.seed * 7 + 1, cfg)
     hold = write_log(case, folder / "holdout.csv", hold_seconds, case.seed * 7 + 2, cfg)
     return fit, hold
+
+
+# Writes a case in the layout of the blind validation generator (docs/diagnosis.md, "Validation"): fit_1.csv,
+# held_1.csv (+ sidecars), model.toml (the nominal rig) and answer.json; returns the answer dict with "folder".
+def write_folder(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: float = 30.0,
+                 cfg: PlantConfig | None = None) -> dict:
+    folder = Path(folder)
+    cfg = cfg or PlantConfig()
+    write_log(case, folder / "fit_1.csv", fit_seconds, case.seed * 7 + 1, cfg)
+    write_log(case, folder / "held_1.csv", hold_seconds, case.seed * 7 + 2, cfg)
+    cfg.dump(folder / "model.toml")
+    answer = {"label": case.label, "kind": case.kind,
+              "effects": [{"name": name, "channel": ch, "params": {k: float(v) for k, v in params.items()}}
+                          for name, ch, params in case.effects]}
+    (folder / "answer.json").write_text(json.dumps(answer, indent=2) + "\n")
+    return dict(answer, folder=str(folder))

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 from ..errors import SoftgripError
 from ..units import parse_pressure
+from .design_fea import add_fe_options, fea_sweep, fea_table_cli, register_fea
 
 _GEOM_FLAGS = {"W": "width", "b": "airbag_length", "a": "airbag_width", "H": "airbag_depth", "x": "pitch",
                "height": "height", "bottom": "bottom", "groove": "groove_width", "end": "end_length"}
@@ -32,11 +33,22 @@ def register(subparsers) -> None:
     sw.add_argument("--base", default="initial", help="initial (seed 2.1, default) or final (seed 2.3)")
     sw.add_argument("--json", action="store_true", help="print JSON: each value and angle in degrees")
     sw.add_argument("--plot", default=None, help="write a PNG plot of the sweep to this path")
+    _add_scale_out(sw)
     sw.set_defaults(func=_sweep)
     tb = sub.add_parser("table", help="the model beside the paper's Tables 1, 2, 4, 5, with errors")
     tb.add_argument("--json", action="store_true", help="print JSON")
+    _add_scale_out(tb)
     tb.set_defaults(func=_table)
+    register_fea(sub, _GEOM_FLAGS)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+# --fea and its scale-out options (sweep, table).
+def _add_scale_out(p) -> None:
+    p.add_argument("--fea", action="store_true", help="use the finite-element model (cached per design)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local processes)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    add_fe_options(p)
 
 
 def _base(name):
@@ -108,9 +120,12 @@ def _sweep(args) -> int:
     p = _pressure(args.pressure)
     base = _base(args.base)
     try:
-        _, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)
+        designs, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)
     except ValueError as exc:
         raise SoftgripError(f"impossible design in the sweep: {exc}") from None
+    if args.fea:
+        results = fea_sweep(args, designs, p)
+        angles = [r.angle for r in results]
     unit = "" if args.param == "n" else " [mm]"
     table = (GIVEN.get(args.param) or WITHHELD.get(args.param) or (None,))[0]
     if args.plot:
@@ -123,7 +138,7 @@ def _sweep(args) -> int:
     head = f"| {args.param}{unit}".ljust(22) + "| " + " | ".join(f"{v:g}".rjust(6) for v in args.values) + " |"
     rule = "|" + "-" * 21 + "|" + "|".join("-" * 8 for _ in args.values) + "|"
     row = "| Bending angle [deg]".ljust(22) + "| " + " | ".join(f"{a:6.1f}" for a in angles) + " |"
-    print(f"model, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
+    print(f"{'FE' if args.fea else 'model'}, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
     print(head)
     print(rule)
     print(row)
@@ -152,6 +167,8 @@ def _plot(path, param, values, angles, unit, p) -> None:
 
 # Handler of `design table`.
 def _table(args) -> int:
+    if args.fea:
+        return fea_table_cli(args)
     from ..design.table import given_comparison
     rows = given_comparison()
     mae = sum(abs(r[5]) for r in rows) / len(rows)

@@ -116,7 +116,7 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Pat
 
     from .logs import read_log
     from .plant.grasp import grasp_capacity
-    from .plant.mechanics import angle_of
+    from .plant.mechanics import bounded_angle, contact_pressure, geometry_arrays
     from .plots import plot_log
 
     out: dict[str, Path] = {}
@@ -127,7 +127,9 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Pat
     law = cfg.law()
     levels = staircase_levels(blog)
     p_model = np.linspace(0, 0.5e6, 101)
-    angle_model = np.rad2deg(np.asarray(angle_of(cfg.finger, p_model, law, cfg.mechanics.calibration)))
+    g = {k: v[0] for k, v in geometry_arrays(cfg.finger).items()}
+    angle_model = np.rad2deg(np.asarray(bounded_angle(g, p_model, law, cfg.mechanics.calibration)[0]))
+    p_contact = float(contact_pressure(g, law, cfg.mechanics.calibration))
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(p_model / 1e6, angle_model, color="0.3", lw=1, label="plant model, quasi-static")
     for ch in range(blog.channels):
@@ -136,8 +138,9 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg) -> dict[str, Pat
     ax.set_xlabel("chamber pressure [MPa]")
     ax.set_ylabel("bending angle [deg]")
     ax.set_title("bending angle against pressure (simulated finger, final design of the paper)", fontsize=9)
-    ax.axhspan(360, max(400, angle_model.max()), color="orange", alpha=0.08)
-    ax.text(0.01, 365, "beyond 360 deg the real finger would touch itself (not modelled)", fontsize=7)
+    if np.isfinite(p_contact):
+        ax.axvspan(p_contact / 1e6, p_model[-1] / 1e6, color="orange", alpha=0.08)
+        ax.text(p_contact / 1e6, 10, " self-contact: the angle is bounded", fontsize=7)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()

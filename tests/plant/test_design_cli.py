@@ -36,3 +36,14 @@ def test_bad_input_is_one_line_exit_2(args):
     r = sg(*args)
     assert r.returncode == 2
     assert r.stderr.startswith("softgrip: error:") and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_predict_at_half_a_megapascal_is_bounded_by_self_contact():
+    r = sg("design", "predict", "--pressure", "0.5MPa", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["bounded_by_contact"] is True
+    assert 0 < out["contact_pressure_Pa"] < 0.5e6
+    assert out["angle_deg"] < 360.0
+    text = sg("design", "predict", "--pressure", "0.5MPa").stdout
+    assert "bounded by self-contact" in text

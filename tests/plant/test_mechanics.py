@@ -52,3 +52,19 @@ def test_blocked_force_grows_with_pressure_and_grasp_holds_300g():
     assert 0 < f1 < f2
     assert holds(final_design(), 100e3, 0.300, law, fingers=4, friction=0.8)
     assert not holds(final_design(), 5e3, 0.300, law, fingers=4, friction=0.8)
+
+
+def test_bounded_angle_holds_at_contact_and_matches_below_it():
+    import numpy as np
+    from softgrip.material.laws import paper_silicone
+    from softgrip.plant.geometry import final_design
+    from softgrip.plant.mechanics import bending_angle, bounded_angle, contact_pressure, geometry_arrays, groove_gap
+    law = paper_silicone()
+    g = geometry_arrays(final_design())
+    pc = float(contact_pressure(g, law)[0])
+    p = np.array([0.5 * pc, 0.99 * pc, 1.5 * pc, 0.5e6])
+    angle, bounded = bounded_angle({k: v[0] for k, v in g.items()}, p, law)
+    assert list(bounded) == [False, False, True, True]
+    assert angle[0] == bending_angle({k: v[0] for k, v in g.items()}, p[0], law)
+    assert angle[2] == angle[3] and angle[2] >= angle[1]
+    assert float(groove_gap({k: v[0] for k, v in g.items()}, 0.0, law)) == final_design().groove_width

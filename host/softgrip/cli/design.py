@@ -71,7 +71,7 @@ def _predict(args) -> int:
     from ..material.laws import paper_silicone
     from ..plant.geometry import MM
     from ..plant.grasp import grasp_capacity
-    from ..plant.mechanics import angle_of, blocked_force
+    from ..plant.mechanics import blocked_force, bounded_angle, contact_pressure, geometry_arrays
     from ..units import parse_mass
     geom = _base(args.base)
     changes = {field: getattr(args, flag) * MM for flag, field in _GEOM_FLAGS.items() if getattr(args, flag) is not None}
@@ -87,11 +87,15 @@ def _predict(args) -> int:
     p = _pressure(args.pressure)
     law = paper_silicone()
     import math
-    angle = math.degrees(float(angle_of(geom, p, law)))
+    g = geometry_arrays(geom)
+    bounded_rad, bounded = bounded_angle(g, p, law)
+    angle, bounded = math.degrees(float(bounded_rad[0])), bool(bounded[0])
+    p_contact = float(contact_pressure(g, law)[0])
     force = blocked_force(geom, p, law)
     cap = grasp_capacity(geom, p, law, fingers=args.fingers, friction=args.friction)
     result = {"pressure_Pa": p, "angle_deg": angle, "blocked_force_N": force, "length_mm": geom.length / MM,
-              "holdable_mass_g": cap * 1e3, "fingers": args.fingers, "friction": args.friction}
+              "holdable_mass_g": cap * 1e3, "fingers": args.fingers, "friction": args.friction,
+              "bounded_by_contact": bounded, "contact_pressure_Pa": p_contact if math.isfinite(p_contact) else None}
     if args.mass is not None:
         m = parse_mass(args.mass)
         if m < 0:
@@ -104,6 +108,9 @@ def _predict(args) -> int:
     print(f"design: W {geom.width/MM:g}  b {geom.airbag_length/MM:g}  a {geom.airbag_width/MM:g}  H {geom.airbag_depth/MM:g}  "
           f"n {geom.n_airbags}  x {geom.pitch/MM:g}  L {geom.length/MM:g} mm")
     print(f"at {p/1e3:g} kPa: bending angle {angle:.1f} deg, tip blocked force {force:.2f} N")
+    if bounded:
+        print(f"bounded by self-contact: the finger touches itself from {p_contact/1e3:.0f} kPa and bends no further "
+              f"(the unbounded model would pass through itself)")
     line = f"grasp ({args.fingers} fingers, friction {args.friction:g}): holds up to {cap*1e3:.0f} g"
     if "holds" in result:
         line += f"; {result['mass_g']:g} g: {'holds' if result['holds'] else 'slips'}"

@@ -34,6 +34,7 @@ class Calibration:
     k_wall: float = 0.57939    # fitted: share of the wall bulge that opens the wedge
     k_membrane: float = 10.268  # fitted: membrane stiffening factor of the bulging walls
     k_face: float = 0.51430     # fitted: effective-width (shear-lag) fraction of the top face
+    k_contact: float = 1.0      # fitted on the FE: groove-wall bulge at contact over the plate model's peak
 
 
 DEFAULT_CALIBRATION = Calibration()
@@ -44,7 +45,7 @@ def geometry_arrays(geoms) -> dict:
     if isinstance(geoms, FingerGeometry):
         geoms = [geoms]
     names = ["width", "airbag_length", "airbag_width", "airbag_depth", "n_airbags", "pitch", "height",
-             "bottom", "groove_width", "end_length", "passage_area"]
+             "bottom", "groove_width", "groove_depth", "end_length", "passage_area"]
     return {k: np.array([getattr(g, k) for g in geoms], dtype=float) for k in names}
 
 
@@ -140,6 +141,48 @@ def bending_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
 # Wedge opening (rad) of the two bulging end walls: same volume, 2 w b H = b H e theta.
 def wall_rotation(g: dict, p, law, k_membrane, e):
     return 2.0 * wall_bulge(g, p, law, k_membrane) / e
+
+
+# Smallest gap (m) between the facing walls of a groove at pressure p: the groove width, opened by the
+# bending (the two walls turn about the groove bottom by the angle per airbag, at the airbag's mid-depth)
+# and closed by both walls' peak bulge (k_contact scales the plate model's peak; fitted on the FE).
+def groove_gap(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    theta = bending_angle(g, p, law, cal) / g["n_airbags"]
+    lever = np.maximum(g["bottom"] + g["airbag_depth"] / 2.0 - (g["height"] - g["groove_depth"]), 0.0)
+    peak = 1.5 * wall_bulge(g, p, law, cal.k_membrane)
+    return g["groove_width"] + theta * lever - 2.0 * cal.k_contact * peak
+
+
+# Angle (rad) at which the curling tip reaches the base: a uniform curl closes when the finger's height
+# spans the rest of the turn, theta = 2 pi / (1 + height / L).
+def tip_contact_angle(g: dict):
+    length = 2.0 * g["end_length"] + (g["n_airbags"] - 1.0) * g["pitch"] + g["airbag_width"]
+    return 2.0 * np.pi / (1.0 + g["height"] / length)
+
+
+# Gauge pressure (Pa) of the first self-contact (groove walls touching or the tip on the base), searched
+# up to p_max; inf where none below p_max. Vectorised over designs.
+def contact_pressure(g: dict, law, cal: Calibration = DEFAULT_CALIBRATION, p_max: float = 1e6):
+    tip = tip_contact_angle(g)
+    shape = np.shape(g["width"])
+
+    def touching(p):
+        return (groove_gap(g, p, law, cal) <= 0.0) | (bending_angle(g, p, law, cal) >= tip)
+
+    hi = np.full(shape, float(p_max))
+    none = ~touching(hi)
+    pc = _bisect(lambda p: touching(p).astype(float) - 0.5, np.zeros(shape), hi, iterations=40)
+    return np.where(none, np.inf, pc)
+
+
+# Bending angle (rad) bounded by self-contact: beyond the contact pressure the finger holds the angle it
+# had there. Returns (angle, bounded) with bounded True where the bound applies.
+def bounded_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    p = np.asarray(p, dtype=float)
+    pc = contact_pressure(g, law, cal)
+    bounded = p > pc
+    angle = bending_angle(g, np.where(bounded, np.minimum(pc, p), p), law, cal)
+    return angle, bounded
 
 
 # Convenience: angle (rad) of one FingerGeometry at pressures p.

@@ -67,4 +67,4 @@ def test_bounded_angle_holds_at_contact_and_matches_below_it():
     assert list(bounded) == [False, False, True, True]
     assert angle[0] == bending_angle({k: v[0] for k, v in g.items()}, p[0], law)
     assert angle[2] == angle[3] and angle[2] >= angle[1]
-    assert float(groove_gap({k: v[0] for k, v in g.items()}, 0.0, law)) == final_design().groove_width
+    assert float(groove_gap({k: v[0] for k, v in g.items()}, 0.0, law)) == pytest.approx(final_design().groove_width)

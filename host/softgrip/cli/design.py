@@ -130,6 +130,7 @@ def _sweep(args) -> int:
         designs, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)
     except ValueError as exc:
         raise SoftgripError(f"impossible design in the sweep: {exc}") from None
+    results = None
     if args.fea:
         results = fea_sweep(args, designs, p)
         angles = [r.angle for r in results]
@@ -140,7 +141,11 @@ def _sweep(args) -> int:
     if args.json:
         print(json.dumps({"param": args.param, "unit": unit.strip(" []") or "count", "pressure_Pa": p,
                           "base": args.base, "paper_table": table,
-                          "points": [{"value": v, "angle_deg": round(float(a), 3)} for v, a in zip(args.values, angles)]}))
+                          "model": "fea" if args.fea else "reduced-order",
+                          "points": [{"value": v, "angle_deg": round(float(a), 3),
+                                      **({} if results is None else {"contact_pressure_Pa": r.contact_pressure,
+                                                                      "contact_kind": r.contact_kind})}
+                                     for v, a, r in zip(args.values, angles, results or [None] * len(angles))]}))
         return 0
     head = f"| {args.param}{unit}".ljust(22) + "| " + " | ".join(f"{v:g}".rjust(6) for v in args.values) + " |"
     rule = "|" + "-" * 21 + "|" + "|".join("-" * 8 for _ in args.values) + "|"

@@ -48,5 +48,5 @@ def fea_table(h: float = TABLE_H, scheduler=None, workers=None, cache=None, prog
         vals = [r["fe_deg"] for r in rows if r["param"] == p]
         spans[p] = vals[-1] - vals[0]
         signs[p] = int(np.sign(spans[p])) == TRENDS[p]
-    return {"factor": factor, "fe_initial_deg": base, "rows": rows, "mae_deg": float(np.mean(errs)),
+    return {"factor": factor, "fe_initial_deg": base, "rows": rows, "results": [results[i].as_dict() for i in index], "mae_deg": float(np.mean(errs)),
             "max_error_deg": float(np.max(errs)), "spans_deg": spans, "trend_signs_ok": signs, "h": h}

@@ -15,7 +15,7 @@ from ..material.laws import paper_silicone
 from ..plant.geometry import FingerGeometry, initial_design
 from ..plant.mechanics import DEFAULT_CALIBRATION, Calibration, bending_angle, geometry_arrays
 from .fea_dataset import DATASET
-from .fea_table import fea_table
+from .fea_table import STUDY, fea_table
 from .sweep import to_si, vary
 
 FACTORS = ("k_section", "k_wall", "k_membrane", "k_face")
@@ -24,7 +24,7 @@ MIN_PRESSURE = 10e3          # load steps below this carry angles of a few degre
 
 # FE points (label, geometry, pressure, angle deg): every load step of every study design, then the dataset's.
 def fe_points(table: dict | None = None, dataset=DATASET) -> list[tuple]:
-    table = table or fea_table()
+    table = table or (json.loads(STUDY.read_text()) if STUDY.is_file() else fea_table())
     pts = []
     k = table["factor"]
     for r, res in zip(table["rows"], table["results"]):

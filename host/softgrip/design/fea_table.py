@@ -4,6 +4,9 @@ At most one global factor is fitted, on the initial design point alone: a scale 
 k = 210.3 / FE(initial). Tables 1, 2, 4, 5 are compared; Tables 3 (a) and 6 (x) are predictions."""
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 
 from ..plant.geometry import initial_design
@@ -12,6 +15,7 @@ from .paper_tables import BASELINE_ANGLE, GIVEN, PRESSURE, TRENDS, WITHHELD
 from .sweep import to_si, vary
 
 TABLE_H = COARSE_H     # element size of the study (see docs/plant.md for the mesh study)
+STUDY = Path(__file__).resolve().parent / "data" / "fea_study.json"   # the study's FE results, kept in the repo
 
 
 # (param, table, value, paper deg or None) for every point of the six sweeps, given tables first.
@@ -19,6 +23,12 @@ def study_points() -> list[tuple]:
     pts = [(p, t, v, a) for p, (t, _u, vals, angles) in GIVEN.items() for v, a in zip(vals, angles)]
     pts += [(p, t, v, None) for p, (t, _u, vals) in WITHHELD.items() for v in vals]
     return pts
+
+
+# Writes the study (fea_table's dict) to the repo's dataset file.
+def save_study(table: dict, path: Path = STUDY) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(table, indent=1))
 
 
 # Runs (or reads from the cache) every study design; returns rows and the fitted factor.

@@ -34,7 +34,7 @@ class Calibration:
     k_wall: float = 0.57939    # fitted: share of the wall bulge that opens the wedge
     k_membrane: float = 10.268  # fitted: membrane stiffening factor of the bulging walls
     k_face: float = 0.51430     # fitted: effective-width (shear-lag) fraction of the top face
-    k_contact: float = 1.0      # fitted on the FE: groove-wall bulge at contact over the plate model's peak
+    k_contact: float = 1.4274   # fitted on the FE groove-gap path (initial design): bulge over the plate model's peak
 
 
 DEFAULT_CALIBRATION = Calibration()

@@ -17,12 +17,20 @@ def _cpu(geom, p, h):
     return time.process_time() - t0, time.perf_counter() - w0, res
 
 
+def _warm() -> bool:
+    import softgrip.design.fea.runner  # noqa: F401  (imports scikit-fem, scipy on the worker)
+    return True
+
+
+# Wall time of the designs on a fresh LocalCluster of `workers` processes (imports warmed up first).
 def _dask_wall(designs, workers) -> float:
-    from distributed import LocalCluster
+    from distributed import Client, LocalCluster
     with tempfile.TemporaryDirectory() as d, LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                                           dashboard_address=None) as cluster:
+        with Client(cluster.scheduler_address) as client:
+            client.run(_warm)
         t0 = time.perf_counter()
-        run_designs(designs, 5e3, h=4 * MM, options={"blocked": False}, scheduler=cluster.scheduler_address,
+        run_designs(designs, 70e3, h=COARSE_H, options={"blocked": False}, scheduler=cluster.scheduler_address,
                     cache=Cache(d))
         return time.perf_counter() - t0
 
@@ -39,6 +47,9 @@ def run() -> list[Figure]:
     small = [geom.with_(n_airbags=2, airbag_depth=d * MM) for d in (7, 8, 9, 10)]
     one = _dask_wall(small, 1)
     two = _dask_wall(small, 2)
+    import os
+    load = os.getloadavg()[0]
     figs.append(Figure("FE study speed-up, 2 Dask workers over 1", round(one / two, 2), "x", "> 1", one / two > 1,
-                       baseline=f"1 worker {one:.1f} s, 2 workers {two:.1f} s (4 designs, wall time, shared machine)"))
+                       baseline=f"1 worker {one:.1f} s, 2 workers {two:.1f} s (4 designs, wall time)",
+                       note=f"load average {load:.1f} on {os.cpu_count()} cores: above the core count the 2nd worker finds no free core"))
     return figs

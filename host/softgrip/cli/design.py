@@ -150,7 +150,7 @@ def _sweep(args) -> int:
     head = f"| {args.param}{unit}".ljust(22) + "| " + " | ".join(f"{v:g}".rjust(6) for v in args.values) + " |"
     rule = "|" + "-" * 21 + "|" + "|".join("-" * 8 for _ in args.values) + "|"
     row = "| Bending angle [deg]".ljust(22) + "| " + " | ".join(f"{a:6.1f}" for a in angles) + " |"
-    print(f"{'FE' if args.fea else 'model'}, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
+    print(f"{'FE (raw angles, no global factor)' if args.fea else 'model'}, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
     print(head)
     print(rule)
     print(row)

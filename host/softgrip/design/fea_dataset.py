@@ -40,12 +40,13 @@ def generate(count: int, out: Path = DATASET, h: float = COARSE_H, workers=None,
     designs = sobol_designs(count)
     t0 = time.perf_counter()
     results = run_designs(designs, PRESSURE, h=h, options={"blocked": False, "stop_at_contact": True},
-                          workers=workers, scheduler=scheduler,
+                          workers=workers, scheduler=scheduler, skip_failed=True,
                           progress=lambda d, n, r: print(f"  {d}/{n} designs, {time.perf_counter() - t0:.0f} s",
                                                          file=sys.stderr, flush=True))
     data = {"generator": "softgrip.design.fea_dataset", "seed": SEED, "count": count, "element_size": h,
             "pressure": PRESSURE,
-            "designs": [{"geometry": d.as_dict(), "result": r.as_dict()} for d, r in zip(designs, results)]}
+            "designs": [{"geometry": d.as_dict(), "result": r.as_dict()} for d, r in zip(designs, results) if r],
+            "failed": [d.as_dict() for d, r in zip(designs, results) if r is None]}
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(data, indent=1))
     return data

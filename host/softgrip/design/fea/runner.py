@@ -35,9 +35,10 @@ def run_one(geom: dict, pressure: float, law: dict, h: float, kappa_ratio: float
 
 
 # Results (FEResult per design, in order) of the designs at `pressure`; cached ones are not rerun.
+# A failed design raises FEJobError after the others finish, or with skip_failed is None in the list.
 def run_designs(designs, pressure: float, law=None, h: float = DEFAULT_H, kappa_ratio: float = DEFAULT_KAPPA_RATIO,
                 options: dict | None = None, scheduler: str | None = None, workers: int | None = None,
-                cache: Cache | None = None, progress=None) -> list[FEResult]:
+                cache: Cache | None = None, progress=None, skip_failed: bool = False) -> list[FEResult]:
     law = law or paper_silicone()
     options = dict(options or {})
     cache = cache or Cache()
@@ -83,6 +84,6 @@ def run_designs(designs, pressure: float, law=None, h: float = DEFAULT_H, kappa_
                 futures = {pool.submit(run_one, *a): i for i, a in zip(todo, args)}
                 for fut in as_completed(futures):
                     finish(futures[fut], fut.result())
-    if errors:
+    if errors and not skip_failed:
         raise FEJobError("; ".join(errors))
     return out

@@ -39,14 +39,15 @@ def sobol_designs(count: int, seed: int = SEED) -> list:
 def generate(count: int, out: Path = DATASET, h: float = COARSE_H, workers=None, scheduler=None) -> dict:
     designs = sobol_designs(count)
     t0 = time.perf_counter()
+    failures = []
     results = run_designs(designs, PRESSURE, h=h, options={"blocked": False, "stop_at_contact": True},
-                          workers=workers, scheduler=scheduler, skip_failed=True,
+                          workers=workers, scheduler=scheduler, skip_failed=True, failures=failures,
                           progress=lambda d, n, r: print(f"  {d}/{n} designs, {time.perf_counter() - t0:.0f} s",
                                                          file=sys.stderr, flush=True))
     data = {"generator": "softgrip.design.fea_dataset", "seed": SEED, "count": count, "element_size": h,
             "pressure": PRESSURE,
             "designs": [{"geometry": d.as_dict(), "result": r.as_dict()} for d, r in zip(designs, results) if r],
-            "failed": [d.as_dict() for d, r in zip(designs, results) if r is None]}
+            "failed": [{"geometry": designs[i].as_dict(), "error": msg} for i, msg in sorted(failures)]}
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(data, indent=1))
     return data

@@ -35,10 +35,11 @@ def run_one(geom: dict, pressure: float, law: dict, h: float, kappa_ratio: float
 
 
 # Results (FEResult per design, in order) of the designs at `pressure`; cached ones are not rerun.
-# A failed design raises FEJobError after the others finish, or with skip_failed is None in the list.
+# A failed design raises FEJobError after the others finish, or with skip_failed is None in the list (and
+# (index, message) goes to `failures`).
 def run_designs(designs, pressure: float, law=None, h: float = DEFAULT_H, kappa_ratio: float = DEFAULT_KAPPA_RATIO,
                 options: dict | None = None, scheduler: str | None = None, workers: int | None = None,
-                cache: Cache | None = None, progress=None, skip_failed: bool = False) -> list[FEResult]:
+                cache: Cache | None = None, progress=None, skip_failed: bool = False, failures: list | None = None) -> list[FEResult]:
     law = law or paper_silicone()
     options = dict(options or {})
     cache = cache or Cache()
@@ -62,6 +63,8 @@ def run_designs(designs, pressure: float, law=None, h: float = DEFAULT_H, kappa_
         done += 1
         if "error" in d:
             errors.append(f"design {i + 1}: {d['error']}")
+            if failures is not None:
+                failures.append((i, d["error"]))
         else:
             cache.put(keys[i], d)
             out[i] = FEResult.from_dict(d)

@@ -26,7 +26,7 @@ HIGH_RIG = "bending-tank"      # host/softgrip/emulator/rigs/: compressor + 0.1 
 RIG_LABELS = {"default": "default rig (3/2 valves, 3 L/min pump)",
               HIGH_RIG: "tank rig (2/2 pairs, compressor + 0.1 L tank at 0.60-0.65 MPa)"}
 SETTLED_PA_S = 10e3           # drift that still counts as settled: above the slope fit's noise at ~20 kPa sd ripple
-MODEL_RANGE_DEG = 360.0       # the reduced model bends freely: past one turn the real finger touches itself
+MODEL_RANGE_DEG = 360.0       # plot limit: one turn (the plant holds the angle at self-contact, below it)
 
 
 class AngleTap:
@@ -171,7 +171,7 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Pa
 
     from .logs import read_log
     from .plant.grasp import grasp_capacity
-    from .plant.mechanics import angle_of
+    from .plant.mechanics import bounded_angle, contact_pressure, geometry_arrays
     from .plots import plot_log
 
     out: dict[str, Path] = {}
@@ -188,7 +188,10 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Pa
     levels = staircase_levels(blog)
     high_levels = staircase_levels(hlog) if hlog is not None else []
     p_model = np.linspace(0, 0.5e6, 101)
-    angle_model, beyond = bounded_angle_deg(angle_of(cfg.finger, p_model, law, cfg.mechanics.calibration))
+    g = {k: v[0] for k, v in geometry_arrays(cfg.finger).items()}
+    angle_rad, beyond = bounded_angle(g, p_model, law, cfg.mechanics.calibration)
+    angle_model = np.rad2deg(np.asarray(angle_rad))
+    p_contact = float(contact_pressure(g, law, cfg.mechanics.calibration))
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(p_model[~beyond] / 1e6, angle_model[~beyond], color="0.3", lw=1, label="plant model, quasi-static")
     if beyond.any():
@@ -198,13 +201,13 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Pa
             a, clipped = bounded_angle_deg([lv["angle"][ch] for lv in lvls])
             ax.plot([lv["pressure"][ch] / 1e6 for lv in lvls], a, marker, ms=4, mfc="none" if rig != "default" else None,
                     label=f"ch{ch + 1}, {rig} rig (last 1 s of each step)")
-    ax.axhline(MODEL_RANGE_DEG, color="C3", lw=0.8)
-    ax.text(0.01, MODEL_RANGE_DEG * 0.96, f"beyond model range above {MODEL_RANGE_DEG:.0f} deg (the real finger would "
-            "touch itself; points there are clipped)", fontsize=7, va="top")
     ax.set_ylim(0, MODEL_RANGE_DEG * 1.05)
     ax.set_xlabel("chamber pressure [MPa]")
     ax.set_ylabel("bending angle [deg]")
     ax.set_title("bending angle against pressure (simulated finger, final design of the paper)", fontsize=9)
+    if np.isfinite(p_contact):
+        ax.axvspan(p_contact / 1e6, p_model[-1] / 1e6, color="orange", alpha=0.08)
+        ax.text(p_contact / 1e6, 10, " self-contact: the angle is bounded", fontsize=7)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()

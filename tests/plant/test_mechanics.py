@@ -10,16 +10,23 @@ from softgrip.plant import final_design, initial_design
 from softgrip.plant.grasp import holds
 from softgrip.plant.mechanics import angle_of, blocked_force
 
-MAE_BOUND = 5.0   # deg, issue 4's bound on Tables 1, 2, 4, 5 (model: 4.27 deg at the fitted factors)
+MAE_BOUND = 5.0   # deg on Tables 1, 2, 4, 5 (model: 4.27 deg at the fitted factors)
 
 
 def test_zero_pressure_zero_angle():
     assert float(angle_of(initial_design(), 0.0, paper_silicone())) == 0.0
 
 
-def test_angle_rises_with_pressure_final_design_0_to_0_5_MPa():
-    a = np.asarray(angle_of(final_design(), np.linspace(0, 0.5e6, 26), paper_silicone()))
-    assert np.all(np.diff(a) > 0)
+def test_angle_rises_with_pressure_then_holds_at_self_contact_final_design_0_to_0_5_MPa():
+    from softgrip.plant.mechanics import contact_pressure, geometry_arrays
+    p = np.linspace(0, 0.5e6, 26)
+    a = np.asarray(angle_of(final_design(), p, paper_silicone()))
+    g = {k: v[0] for k, v in geometry_arrays(final_design()).items()}
+    pc = float(contact_pressure(g, paper_silicone()))
+    assert 0.0 < pc < 0.5e6
+    free = p[1:] <= pc
+    assert np.all(np.diff(a)[free] > 0) and np.all(np.diff(a)[~free] == 0.0)
+    assert np.degrees(a[-1]) < 360.0
 
 
 def test_baseline_is_the_papers_210_deg():
@@ -52,3 +59,19 @@ def test_blocked_force_grows_with_pressure_and_grasp_holds_300g():
     assert 0 < f1 < f2
     assert holds(final_design(), 100e3, 0.300, law, fingers=4, friction=0.8)
     assert not holds(final_design(), 5e3, 0.300, law, fingers=4, friction=0.8)
+
+
+def test_bounded_angle_holds_at_contact_and_matches_below_it():
+    import numpy as np
+    from softgrip.material.laws import paper_silicone
+    from softgrip.plant.geometry import final_design
+    from softgrip.plant.mechanics import bending_angle, bounded_angle, contact_pressure, geometry_arrays, groove_gap
+    law = paper_silicone()
+    g = geometry_arrays(final_design())
+    pc = float(contact_pressure(g, law)[0])
+    p = np.array([0.5 * pc, 0.99 * pc, 1.5 * pc, 0.5e6])
+    angle, bounded = bounded_angle({k: v[0] for k, v in g.items()}, p, law)
+    assert list(bounded) == [False, False, True, True]
+    assert angle[0] == bending_angle({k: v[0] for k, v in g.items()}, p[0], law)
+    assert angle[2] == angle[3] and angle[2] >= angle[1]
+    assert float(groove_gap({k: v[0] for k, v in g.items()}, 0.0, law)) == pytest.approx(final_design().groove_width)

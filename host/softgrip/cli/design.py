@@ -6,6 +6,7 @@ from dataclasses import replace
 
 from ..errors import SoftgripError
 from ..units import parse_pressure
+from .design_fea import add_fe_options, fea_sweep, fea_table_cli, register_fea
 
 _GEOM_FLAGS = {"W": "width", "b": "airbag_length", "a": "airbag_width", "H": "airbag_depth", "x": "pitch",
                "height": "height", "bottom": "bottom", "groove": "groove_width", "end": "end_length"}
@@ -32,13 +33,24 @@ def register(subparsers) -> None:
     sw.add_argument("--base", default="initial", help="initial (seed 2.1, default) or final (seed 2.3)")
     sw.add_argument("--json", action="store_true", help="print JSON: each value and angle in degrees")
     sw.add_argument("--plot", default=None, help="write a PNG plot of the sweep to this path")
+    _add_scale_out(sw)
     sw.set_defaults(func=_sweep)
     tb = sub.add_parser("table", help="the model beside the paper's Tables 1, 2, 4, 5, with errors")
     tb.add_argument("--json", action="store_true", help="print JSON")
+    _add_scale_out(tb)
     tb.set_defaults(func=_table)
     from .mould import add_mould_action
     add_mould_action(sub)
+    register_fea(sub, _GEOM_FLAGS)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+# --fea and its scale-out options (sweep, table).
+def _add_scale_out(p) -> None:
+    p.add_argument("--fea", action="store_true", help="use the finite-element model (cached per design)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local processes)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    add_fe_options(p)
 
 
 def _base(name):
@@ -61,7 +73,7 @@ def _predict(args) -> int:
     from ..material.laws import paper_silicone
     from ..plant.geometry import MM
     from ..plant.grasp import grasp_capacity
-    from ..plant.mechanics import angle_of, blocked_force
+    from ..plant.mechanics import blocked_force, bounded_angle, contact_pressure, geometry_arrays
     from ..units import parse_mass
     geom = _base(args.base)
     changes = {field: getattr(args, flag) * MM for flag, field in _GEOM_FLAGS.items() if getattr(args, flag) is not None}
@@ -77,11 +89,15 @@ def _predict(args) -> int:
     p = _pressure(args.pressure)
     law = paper_silicone()
     import math
-    angle = math.degrees(float(angle_of(geom, p, law)))
+    g = geometry_arrays(geom)
+    bounded_rad, bounded = bounded_angle(g, p, law)
+    angle, bounded = math.degrees(float(bounded_rad[0])), bool(bounded[0])
+    p_contact = float(contact_pressure(g, law)[0])
     force = blocked_force(geom, p, law)
     cap = grasp_capacity(geom, p, law, fingers=args.fingers, friction=args.friction)
     result = {"pressure_Pa": p, "angle_deg": angle, "blocked_force_N": force, "length_mm": geom.length / MM,
-              "holdable_mass_g": cap * 1e3, "fingers": args.fingers, "friction": args.friction}
+              "holdable_mass_g": cap * 1e3, "fingers": args.fingers, "friction": args.friction,
+              "bounded_by_contact": bounded, "contact_pressure_Pa": p_contact if math.isfinite(p_contact) else None}
     if args.mass is not None:
         m = parse_mass(args.mass)
         if m < 0:
@@ -94,6 +110,9 @@ def _predict(args) -> int:
     print(f"design: W {geom.width/MM:g}  b {geom.airbag_length/MM:g}  a {geom.airbag_width/MM:g}  H {geom.airbag_depth/MM:g}  "
           f"n {geom.n_airbags}  x {geom.pitch/MM:g}  L {geom.length/MM:g} mm")
     print(f"at {p/1e3:g} kPa: bending angle {angle:.1f} deg, tip blocked force {force:.2f} N")
+    if bounded:
+        print(f"bounded by self-contact: the finger touches itself from {p_contact/1e3:.0f} kPa and bends no further "
+              f"(the unbounded model would pass through itself)")
     line = f"grasp ({args.fingers} fingers, friction {args.friction:g}): holds up to {cap*1e3:.0f} g"
     if "holds" in result:
         line += f"; {result['mass_g']:g} g: {'holds' if result['holds'] else 'slips'}"
@@ -110,9 +129,13 @@ def _sweep(args) -> int:
     p = _pressure(args.pressure)
     base = _base(args.base)
     try:
-        _, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)
+        designs, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)
     except ValueError as exc:
         raise SoftgripError(f"impossible design in the sweep: {exc}") from None
+    results = None
+    if args.fea:
+        results = fea_sweep(args, designs, p)
+        angles = [r.angle for r in results]
     unit = "" if args.param == "n" else " [mm]"
     table = (GIVEN.get(args.param) or WITHHELD.get(args.param) or (None,))[0]
     if args.plot:
@@ -120,12 +143,16 @@ def _sweep(args) -> int:
     if args.json:
         print(json.dumps({"param": args.param, "unit": unit.strip(" []") or "count", "pressure_Pa": p,
                           "base": args.base, "paper_table": table,
-                          "points": [{"value": v, "angle_deg": round(float(a), 3)} for v, a in zip(args.values, angles)]}))
+                          "model": "fea" if args.fea else "reduced-order",
+                          "points": [{"value": v, "angle_deg": round(float(a), 3),
+                                      **({} if results is None else {"contact_pressure_Pa": r.contact_pressure,
+                                                                      "contact_kind": r.contact_kind})}
+                                     for v, a, r in zip(args.values, angles, results or [None] * len(angles))]}))
         return 0
     head = f"| {args.param}{unit}".ljust(22) + "| " + " | ".join(f"{v:g}".rjust(6) for v in args.values) + " |"
     rule = "|" + "-" * 21 + "|" + "|".join("-" * 8 for _ in args.values) + "|"
     row = "| Bending angle [deg]".ljust(22) + "| " + " | ".join(f"{a:6.1f}" for a in angles) + " |"
-    print(f"model, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
+    print(f"{'FE (raw angles, no global factor)' if args.fea else 'model'}, {args.base} design, {p/1e3:g} kPa" + (f" (paper Table {table})" if table and args.base == "initial" else ""))
     print(head)
     print(rule)
     print(row)
@@ -154,6 +181,8 @@ def _plot(path, param, values, angles, unit, p) -> None:
 
 # Handler of `design table`.
 def _table(args) -> int:
+    if args.fea:
+        return fea_table_cli(args)
     from ..design.table import given_comparison
     rows = given_comparison()
     mae = sum(abs(r[5]) for r in rows) / len(rows)

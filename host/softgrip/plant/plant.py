@@ -17,7 +17,7 @@ import numpy as np
 from . import ckernel, layout as L, reference
 from .config import GAMMA_AIR, RHO_ANR, R_AIR, PlantConfig
 from .faults import make_fault
-from .mechanics import bending_angle, equivalent_bending_stiffness, geometry_arrays, volume_per_radian
+from .mechanics import bounded_angle, equivalent_bending_stiffness, geometry_arrays, volume_per_radian
 
 
 @dataclass
@@ -31,11 +31,12 @@ class PlantOutput:
     time: float = 0.0            # s since the plant was built
 
 
-# Quasi-static angle table (rad) at TABLE_N pressures 0..table_pressure for one channel config.
+# Quasi-static angle table (rad) at TABLE_N pressures 0..table_pressure for one channel config, held at the
+# self-contact angle above the pressure where the finger first touches itself.
 def angle_table(cfg: PlantConfig) -> np.ndarray:
     p = np.linspace(0.0, cfg.mechanics.table_pressure, L.TABLE_N)
     g = {k: v[0] for k, v in geometry_arrays(cfg.finger).items()}
-    return np.asarray(bending_angle(g, p, cfg.law(), cfg.mechanics.calibration), dtype=float)
+    return np.asarray(bounded_angle(g, p, cfg.law(), cfg.mechanics.calibration)[0], dtype=float)
 
 
 # First bending-mode angular frequency (rad/s) of the finger as a uniform cantilever.

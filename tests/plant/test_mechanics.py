@@ -24,8 +24,8 @@ def test_angle_rises_with_pressure_then_holds_at_self_contact_final_design_0_to_
     g = {k: v[0] for k, v in geometry_arrays(final_design()).items()}
     pc = float(contact_pressure(g, paper_silicone()))
     assert 0.0 < pc < 0.5e6
-    free = p[1:] <= pc
-    assert np.all(np.diff(a)[free] > 0) and np.all(np.diff(a)[~free] == 0.0)
+    free, held = p[1:] <= pc, p[:-1] >= pc
+    assert np.all(np.diff(a)[free] > 0) and np.all(np.diff(a)[held] == 0.0)
     assert np.degrees(a[-1]) < 360.0
 
 

@@ -16,10 +16,6 @@ from softgrip.blindtruth.generate import case_kinds, simulate, visibility, visib
 from softgrip.logs import read_log
 from softgrip.plant.config import PlantConfig
 
-# PlantConfig TOML keys agreed in CONTRACTS.md that a PlantConfig of this branch may not know yet.
-CONTRACT_ADDITIONS = {("supply",), ("pump", "spinup_time"), ("chamber", "law"), ("chamber", "wall_heat_transfer")}
-
-
 @pytest.fixture(scope="module")
 def cases(tmp_path_factory):
     out = tmp_path_factory.mktemp("blind")
@@ -102,20 +98,14 @@ def test_model_toml_names_only_plantconfig_keys(cases):
     for a in answers:
         toml = tomllib.loads((out / a["folder"].split("/")[-1] / "model.toml").read_text())
         for key, value in toml.items():
-            if (key,) in CONTRACT_ADDITIONS:
-                continue
             assert key in known, key
             if isinstance(value, dict):
                 sub = getattr(PlantConfig(), key)
                 assert is_dataclass(sub)
                 names = {f.name for f in fields(sub)}
                 for k in value:
-                    assert k in names or (key, k) in CONTRACT_ADDITIONS, f"{key}.{k}"
-        # what this PlantConfig knows of it loads and validates
-        known_part = {k: ({kk: vv for kk, vv in v.items() if (k, kk) not in CONTRACT_ADDITIONS}
-                          if isinstance(v, dict) else v)
-                      for k, v in toml.items() if (k,) not in CONTRACT_ADDITIONS}
-        cfg = PlantConfig.from_dict(known_part)
+                    assert k in names, f"{key}.{k}"
+        cfg = PlantConfig.from_dict(toml)       # the whole rig loads and validates
         assert cfg.channels == toml["channels"] and cfg.valve.kind == toml["valve"]["kind"]
 
 

@@ -1,4 +1,4 @@
-"""Issue 6's "done when": logs recorded from the emulated board (real firmware core, real client, pty) with an
+"""Logs recorded from the emulated board (real firmware core, real client, pty) with an
 injected leak on channel 2; `softgrip diagnose fit.csv --holdout held.csv` must name the leak on channel 2; and
 fault-free closed-loop (PID) logs must not be taken for a gap."""
 import json

@@ -1,5 +1,5 @@
 """Firmware comments: a `//` comment line above every function defined in firmware/ (the firmware, its tests and
-tools; GUIDE: Klipper-like), and no comment narrating the code's history (sessions, rounds of work, "changed in")."""
+tools, Klipper-like), and no comment narrating the code's history (sessions, rounds of work, "changed in")."""
 from __future__ import annotations
 
 import re

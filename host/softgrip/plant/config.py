@@ -55,7 +55,7 @@ class ValveConfig:
     critical_ratio: float = 0.20       # b for P->A [estimate]
     exhaust_conductance: float = 0.18e-3 / 1e5  # C for A->R of the 3/2 valve [estimate]
     exhaust_critical_ratio: float = 0.20
-    delay_on: float = 3.5e-3           # s, coil energised -> open [datasheet VQ110U response time, as in issue 4]
+    delay_on: float = 3.5e-3           # s, coil energised -> open [datasheet VQ110U response time]
     delay_off: float = 2.0e-3          # s, coil released -> closed [datasheet VQ110U]
 
 

@@ -5,6 +5,7 @@ import math
 import time
 from dataclasses import dataclass
 
+from ..plant import Plant
 from .lockstep import F_CPU, Harness, Step
 from .pty_port import PtyPort
 
@@ -38,6 +39,13 @@ class LockstepDriver:
         self.exhaust_pairs = exhaust_pairs       # 2/2 pairs: PORTC drives each channel's exhaust valve
         self.valves = [False] * channels
         self.exhaust = [False] * channels
+        self._valve_bits = 0                     # the same commands as bit masks (bit c = channel c)
+        self._exhaust_bits = 0
+        self._all = (1 << channels) - 1
+        # a Plant advances segment by segment without reading its sensors (hold_bits), read once per step; any
+        # other plant object (a wrapper that watches every step) gets step() for every segment
+        self._hold = plant.hold_bits if isinstance(plant, Plant) else None
+        self._held = False                       # the plant moved since self.output was read
         self.pump = 0.0
         self.led = False
         self.link_lost = False
@@ -49,6 +57,7 @@ class LockstepDriver:
         self._wall0 = time.monotonic()
         self._cycle0 = harness.cycle
         self.plant_step(1e-6)                    # sensors at rest before the first instruction
+        self.read_plant()
         harness.set_vref(ADC_REFERENCE)
         self.feed_sensors()
 
@@ -60,8 +69,18 @@ class LockstepDriver:
     # The firmware's exhaust coil seals the finger when energised (a normally-open valve, venting when unpowered);
     # the plant's exhaust flag means "exhaust path open", so a released coil is an open exhaust.
     def plant_step(self, dt: float) -> None:
+        if self._hold is not None:
+            self._hold(dt, self._valve_bits, self.pump, ~self._exhaust_bits & self._all if self.exhaust_pairs else None)
+            self._held = True
+            return
         exhaust = [not e for e in self.exhaust] if self.exhaust_pairs else None
         self.output = self.plant.step(dt, self.valves, self.pump, exhaust)
+
+    # Reads the plant's sensors if it moved since the last read.
+    def read_plant(self) -> None:
+        if self._held:
+            self.output = self.plant.read()
+            self._held = False
 
     # Writes the plant's sensor voltages into the ADC inputs. The reference stays the board's AVCC: when the
     # sensors' supply sags (plant.vcc) their ratiometric output shrinks against it, the gain error to detect.
@@ -76,8 +95,10 @@ class LockstepDriver:
     # Applies one output edge from the harness to the held plant inputs.
     def apply_edge(self, kind: str, value: int) -> None:
         if kind == "A":
+            self._valve_bits = value & self._all
             self.valves = [bool(value >> i & 1) for i in range(self.channels)]
         elif kind == "C":
+            self._exhaust_bits = value & self._all
             self.exhaust = [bool(value >> i & 1) for i in range(self.channels)]
         elif kind == "M":
             self.pump = value / 65535.0
@@ -121,6 +142,7 @@ class LockstepDriver:
             self.history.extend(step.edges)
         if step.cycle > t:
             self.plant_step((step.cycle - t) / F_CPU)
+        self.read_plant()
         if step.stopped:
             self.counters.stopped = step.stopped
         if step.uart:

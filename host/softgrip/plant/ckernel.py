@@ -43,5 +43,9 @@ def load():
     lib.sg_replay.restype = None
     lib.sg_replay.argtypes = [ctypes.c_int, ctypes.c_int, _DP, _U8, _U8, _DP, _DP, _DP, _DP, _DP, _DP,
                               _DP, _DP, _DP, _DP]
+    # the same entry with plain integer addresses: no per-call array conversion (Plant.hold_bits)
+    lib.sg_step_bits.restype = None
+    lib.sg_step_bits.argtypes = [ctypes.c_int, ctypes.c_double, ctypes.c_uint, ctypes.c_int, ctypes.c_double,
+                                 _U8, _U8, _U8, _U8, _U8]
     _LIB = lib
     return lib

@@ -191,3 +191,16 @@ void sg_replay(int n_steps, int n, const double *dts, const uint8_t *valves, con
         out_ps[i] = pressure_abs(GS[GS_MS], gp[G_VS], gp) - gp[G_PATM];
     }
 }
+
+/* sg_step with the commands as bit masks (bit c = channel c; exhaust_bits < 0: no exhaust command), so a caller
+ * passes plain integers instead of building arrays for every step. */
+void sg_step_bits(int n, double dt, unsigned valve_bits, int exhaust_bits, double pump, const double *gp,
+                  const double *P, const double *T, double *S, double *GS) {
+    uint8_t v[MAX_CH], x[MAX_CH];
+    int c;
+    for (c = 0; c < n && c < MAX_CH; c++) {
+        v[c] = (uint8_t)(valve_bits >> c & 1u);
+        x[c] = (uint8_t)(exhaust_bits >= 0 && ((unsigned)exhaust_bits >> c & 1u));
+    }
+    sg_step(n, dt, v, exhaust_bits >= 0 ? x : 0, pump, gp, P, T, S, GS);
+}

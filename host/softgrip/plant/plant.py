@@ -134,6 +134,9 @@ class Plant:
         self._sensor_gain = np.array([sc.gain for sc in sens])
         self._sensor_noise = np.array([sc.noise for sc in sens])
         self.P, self.T, self.GP = np.ascontiguousarray(P), np.ascontiguousarray(T), gp
+        self._index_effects()
+        if hasattr(self, "S"):
+            self._cache_pointers()
 
     # Back to rest: atmospheric chambers at the wall temperature, fingers straight, valves de-energised, the
     # pump stopped and its supply at atmosphere, or a regulated supply already at its set pressure.
@@ -148,6 +151,7 @@ class Plant:
         if gp[L.G_SUP_KIND] > 0.5:
             self.GS[L.GS_PREG] = gp[L.G_SET]
             self.GS[L.GS_MS] *= ((gp[L.G_SET] + gp[L.G_PATM]) / gp[L.G_PATM]) ** (1.0 / gp[L.G_K])
+        self._cache_pointers()
 
     @property
     def time(self) -> float:
@@ -167,26 +171,76 @@ class Plant:
 
     # Advances the plant by dt (s) with the valve/pump commands held constant; returns the outputs.
     def step(self, dt: float, valves, pump: float, exhaust=None) -> PlantOutput:
+        self.hold(dt, valves, pump, exhaust)
+        return self.read()
+
+    # Advances the plant by dt (s) with the commands held, without reading the sensors: step() is hold() then
+    # read(). valves, exhaust: one bool per channel (exhaust None: no exhaust valves); pump 0..1.
+    def hold(self, dt: float, valves, pump: float, exhaust=None) -> None:
         v = np.ascontiguousarray(np.asarray(valves, dtype=bool).reshape(self.n), dtype=np.uint8)
         x = None if exhaust is None else np.ascontiguousarray(np.asarray(exhaust, dtype=bool).reshape(self.n),
                                                                dtype=np.uint8)
         pump = min(max(float(pump), 0.0), 1.0)
-        for e in self.effects:
-            if hasattr(e, "command"):
-                vb, pump, xb = e.command(self, dt, v.astype(bool), pump, None if x is None else x.astype(bool))
-                v = np.ascontiguousarray(vb, dtype=np.uint8)
-                x = None if xb is None else np.ascontiguousarray(xb, dtype=np.uint8)
+        if self._effects_key != self._effects_now():
+            self._index_effects()
+        for e in self._commanders:
+            vb, pump, xb = e.command(self, dt, v.astype(bool), pump, None if x is None else x.astype(bool))
+            v = np.ascontiguousarray(vb, dtype=np.uint8)
+            x = None if xb is None else np.ascontiguousarray(xb, dtype=np.uint8)
         if dt > 0:
             if self._lib is not None:
                 self._lib.sg_step(self.n, float(dt), v.ctypes.data, None if x is None else x.ctypes.data, pump,
                                   self.GP, self.P, self.T, self.S, self.GS)
             else:
                 self._python_step(dt, v, x, pump)
-        for e in self.effects:
-            if hasattr(e, "state"):
-                e.state(self, dt)
-        return self._output(self.S[:, L.S_PLAG].copy(), self.S[:, L.S_P].copy(), self.S[:, L.S_TH].copy(),
-                            self.supply_pressure())
+        for e in self._observers:
+            e.state(self, dt)
+
+    # hold() with the commands as bit masks (bit c = channel c; exhaust_bits None: no exhaust valves): the lockstep
+    # driver's per-edge call, one C call with plain numbers when no effect alters the commands.
+    def hold_bits(self, dt: float, valve_bits: int, pump: float, exhaust_bits: int | None = None) -> None:
+        if self._effects_key != self._effects_now():
+            self._index_effects()
+        if self._commanders or self._lib is None:
+            bits = range(self.n)
+            self.hold(dt, [bool(valve_bits >> c & 1) for c in bits], pump,
+                      None if exhaust_bits is None else [bool(exhaust_bits >> c & 1) for c in bits])
+            return
+        if dt > 0:
+            arrays = self._ptr_arrays
+            if (self.S is not arrays[3] or self.GS is not arrays[4] or self.P is not arrays[1] or self.T is not arrays[2]
+                    or self.GP is not arrays[0]):
+                self._cache_pointers()
+            gp, p, t, s, gs = self._ptrs
+            self._lib.sg_step_bits(self.n, dt, valve_bits, -1 if exhaust_bits is None else exhaust_bits,
+                                   min(max(pump, 0.0), 1.0), gp, p, t, s, gs)
+        for e in self._observers:
+            e.state(self, dt)
+
+    # The effects by hook, so a step visits only those that act (re-indexed when the lists change).
+    def _index_effects(self) -> None:
+        self._commanders = [e for e in self.effects if hasattr(e, "command")]
+        self._observers = [e for e in self.effects if hasattr(e, "state")]
+        self._outputters = [e for e in self._faults + self.effects if hasattr(e, "output")]
+        self._effects_key = self._effects_now()
+
+    def _effects_now(self) -> tuple:
+        return id(self.effects), len(self.effects), id(self._faults), len(self._faults)
+
+    # Addresses of the kernel arrays for hold_bits (refreshed when an array is replaced).
+    def _cache_pointers(self) -> None:
+        self._ptr_arrays = (self.GP, self.P, self.T, self.S, self.GS)
+        for a, size in zip(self._ptr_arrays, (L.NGP, self.n * L.NP, self.n * L.TABLE_N, self.n * L.NS, L.NGS)):
+            if a.dtype != np.float64 or not a.flags.c_contiguous or a.size != size:
+                raise ValueError("plant arrays must stay C-contiguous float64 of their layout's size")
+        self._ptrs = tuple(a.ctypes.data for a in self._ptr_arrays)
+
+    # The sensor outputs now (draws fresh sensor noise).
+    def read(self) -> PlantOutput:
+        if self._effects_key != self._effects_now():
+            self._index_effects()
+        S = self.S
+        return self._output(S[:, L.S_PLAG].copy(), S[:, L.S_P].copy(), S[:, L.S_TH].copy(), self.supply_pressure())
 
     def _python_step(self, dt, v, x, pump):
         S, GS = self.S.tolist(), self.GS.tolist()
@@ -199,17 +253,17 @@ class Plant:
     def _output(self, plag, p, theta, ps) -> PlantOutput:
         sc = self.config.sensor
         vcc = sc.vcc * self._vcc_factor
-        volts = vcc * (self._sensor_offset + self._sensor_gain * plag) + self._rng.normal(0.0, 1.0, self.n) * self._sensor_noise
-        volts = np.clip(volts, sc.v_min, vcc - sc.v_max_margin)
+        volts = vcc * (self._sensor_offset + self._sensor_gain * plag)
+        volts += self._rng.standard_normal(self.n) * self._sensor_noise
+        np.minimum(np.maximum(volts, sc.v_min, out=volts), vcc - sc.v_max_margin, out=volts)
         supply_volts = float("nan")
         if sc.supply_sensor:
-            supply_volts = float(np.clip(vcc * (self._sensor_offset[0] + self._sensor_gain[0] * ps)
-                                         + self._rng.normal(0.0, self._sensor_noise[0]),
-                                         sc.v_min, vcc - sc.v_max_margin))
+            supply_volts = min(max(vcc * (self._sensor_offset[0] + self._sensor_gain[0] * ps)
+                                   + self._rng.normal(0.0, self._sensor_noise[0]), sc.v_min),
+                               vcc - sc.v_max_margin)
         out = PlantOutput(volts, p, theta, supply_volts, float(ps), float(vcc), self.time)
-        for e in self._faults + self.effects:
-            if hasattr(e, "output"):
-                out = e.output(self, out)
+        for e in self._outputters:
+            out = e.output(self, out)
         return out
 
     # Replays logged inputs: t (N,) times of each command row, valves (N, n_ch), pump (N,), exhaust (N, n_ch).

@@ -47,5 +47,8 @@ def load():
     lib.sg_step_bits.restype = None
     lib.sg_step_bits.argtypes = [ctypes.c_int, ctypes.c_double, ctypes.c_uint, ctypes.c_int, ctypes.c_double,
                                  _U8, _U8, _U8, _U8, _U8]
+    lib.sg_sense.restype = None
+    lib.sg_sense.argtypes = [ctypes.c_int, _U8, _U8, _U8, _U8, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                             _U8, ctypes.c_int, _U8]
     _LIB = lib
     return lib

@@ -204,3 +204,30 @@ void sg_step_bits(int n, double dt, unsigned valve_bits, int exhaust_bits, doubl
     }
     sg_step(n, dt, v, exhaust_bits >= 0 ? x : 0, pump, gp, P, T, S, GS);
 }
+
+/* The sensors after a step, into out (3n + 2): sensor volts [0, n) from the lagged pressures, vcc (offset + gain p)
+ * + noise z, clipped to v_min..v_max; chamber pressures [n, 2n); angles [2n, 3n); supply pressure; supply sensor
+ * volts (the same transfer as channel 1's sensor with noise z[n]) when `supply` is nonzero, else NaN.
+ * sens: offset[n], gain[n], noise[n]. Plant._output is the same model in numpy (the Python-kernel path). */
+void sg_sense(int n, const double *gp, const double *S, const double *GS, const double *sens, double vcc,
+              double v_min, double v_max, const double *z, int supply, double *out) {
+    const double *off = sens, *gain = sens + n, *noise = sens + 2 * n;
+    double ps = pressure_abs(GS[GS_MS], gp[G_VS], gp) - gp[G_PATM], v;
+    int c;
+    for (c = 0; c < n; c++) {
+        const double *s = S + c * NS;
+        v = vcc * (off[c] + gain[c] * s[S_PLAG]) + z[c] * noise[c];
+        v = v < v_min ? v_min : v;
+        out[c] = v > v_max ? v_max : v;
+        out[n + c] = s[S_P];
+        out[2 * n + c] = s[S_TH];
+    }
+    out[3 * n] = ps;
+    if (supply) {
+        v = vcc * (off[0] + gain[0] * ps) + z[n] * noise[0];
+        v = v < v_min ? v_min : v;
+        out[3 * n + 1] = v > v_max ? v_max : v;
+    } else {
+        out[3 * n + 1] = NAN;
+    }
+}

@@ -133,6 +133,9 @@ class Plant:
         self._sensor_offset = np.array([sc.offset for sc in sens])
         self._sensor_gain = np.array([sc.gain for sc in sens])
         self._sensor_noise = np.array([sc.noise for sc in sens])
+        self._sens = np.concatenate([self._sensor_offset, self._sensor_gain, self._sensor_noise])
+        self._z = np.empty(self.n + 1)           # the sensor noise of one read (the last: the supply sensor)
+        self._sens_ptrs = (self._sens.ctypes.data, self._z.ctypes.data)
         self.P, self.T, self.GP = np.ascontiguousarray(P), np.ascontiguousarray(T), gp
         self._index_effects()
         if hasattr(self, "S"):
@@ -177,12 +180,15 @@ class Plant:
     # Advances the plant by dt (s) with the commands held, without reading the sensors: step() is hold() then
     # read(). valves, exhaust: one bool per channel (exhaust None: no exhaust valves); pump 0..1.
     def hold(self, dt: float, valves, pump: float, exhaust=None) -> None:
+        if self._effects_key != self._effects_now():
+            self._index_effects()
+        if not self._commanders and self._lib is not None:
+            self.hold_bits(dt, _bits(valves, self.n), pump, None if exhaust is None else _bits(exhaust, self.n))
+            return
         v = np.ascontiguousarray(np.asarray(valves, dtype=bool).reshape(self.n), dtype=np.uint8)
         x = None if exhaust is None else np.ascontiguousarray(np.asarray(exhaust, dtype=bool).reshape(self.n),
                                                                dtype=np.uint8)
         pump = min(max(float(pump), 0.0), 1.0)
-        if self._effects_key != self._effects_now():
-            self._index_effects()
         for e in self._commanders:
             vb, pump, xb = e.command(self, dt, v.astype(bool), pump, None if x is None else x.astype(bool))
             v = np.ascontiguousarray(vb, dtype=np.uint8)
@@ -212,8 +218,8 @@ class Plant:
                     or self.GP is not arrays[0]):
                 self._cache_pointers()
             gp, p, t, s, gs = self._ptrs
-            self._lib.sg_step_bits(self.n, dt, valve_bits, -1 if exhaust_bits is None else exhaust_bits,
-                                   min(max(pump, 0.0), 1.0), gp, p, t, s, gs)
+            self._lib.sg_step_bits(self.n, float(dt), valve_bits, -1 if exhaust_bits is None else exhaust_bits,
+                                   min(max(float(pump), 0.0), 1.0), gp, p, t, s, gs)
         for e in self._observers:
             e.state(self, dt)
 
@@ -239,8 +245,25 @@ class Plant:
     def read(self) -> PlantOutput:
         if self._effects_key != self._effects_now():
             self._index_effects()
-        S = self.S
-        return self._output(S[:, L.S_PLAG].copy(), S[:, L.S_P].copy(), S[:, L.S_TH].copy(), self.supply_pressure())
+        if self._lib is None:
+            S = self.S
+            return self._output(S[:, L.S_PLAG].copy(), S[:, L.S_P].copy(), S[:, L.S_TH].copy(), self.supply_pressure())
+        arrays = self._ptr_arrays
+        if (self.S is not arrays[3] or self.GS is not arrays[4] or self.GP is not arrays[0]):
+            self._cache_pointers()
+        sc, n = self.config.sensor, self.n
+        vcc = sc.vcc * self._vcc_factor
+        supply = bool(sc.supply_sensor)
+        self._rng.standard_normal(out=self._z if supply else self._z[:n])
+        out = np.empty(3 * n + 2)
+        gp, _, _, s, gs = self._ptrs
+        self._lib.sg_sense(n, gp, s, gs, self._sens_ptrs[0], vcc, sc.v_min, vcc - sc.v_max_margin, self._sens_ptrs[1],
+                           supply, out.ctypes.data)
+        res = PlantOutput(out[:n], out[n:2 * n], out[2 * n:3 * n], float(out[3 * n + 1]), float(out[3 * n]), float(vcc),
+                          self.time)
+        for e in self._outputters:
+            res = e.output(self, res)
+        return res
 
     def _python_step(self, dt, v, x, pump):
         S, GS = self.S.tolist(), self.GS.tolist()
@@ -334,6 +357,11 @@ class Plant:
     def remove_effect(self, effect) -> None:
         self.effects.remove(effect)
         self.rebuild()
+
+
+# One flag per channel (bools, 0/1, an array of n) as a bit mask, bit c = channel c.
+def _bits(flags, n: int) -> int:
+    return sum(1 << c for c, on in enumerate(np.asarray(flags, dtype=bool).reshape(n).tolist()) if on)
 
 
 # Two ISO 6358 conductances in series: C = (C1^-2 + C2^-2)^-1/2 (the usual effective-area rule).

@@ -1,8 +1,9 @@
 """The emulated board: a harness (simavr or native core) in lockstep with the plant, behind a pty."""
 from __future__ import annotations
 
+import collections
+import math
 import os
-import queue
 import tempfile
 import threading
 import time
@@ -113,7 +114,9 @@ class Emulator:
         self._step_us = step_us
         self._channels = channels
         self._preload = preload                  # bootloader mode: start with the firmware already in flash
-        self._commands: queue.Queue = queue.Queue()
+        self._commands: collections.deque = collections.deque()   # (fn, future) to run between two steps
+        self._wake = threading.Event()           # set by the driver thread once the cycle reaches _wake_cycle
+        self._wake_cycle = math.inf
         self._stop = threading.Event()
         self._error: BaseException | None = None
         self._thread: threading.Thread | None = None
@@ -162,24 +165,26 @@ class Emulator:
     def channels(self) -> int:
         return self.driver.channels
 
-    # The driver loop: run queued calls between steps, step, repeat.
+    # The driver loop: run queued calls between steps, step, wake waiters whose time has come, repeat.
     def _run(self) -> None:
+        commands, driver, harness = self._commands, self.driver, self.harness
         try:
             while not self._stop.is_set():
-                while True:
-                    try:
-                        fn, fut = self._commands.get_nowait()
-                    except queue.Empty:
-                        break
+                while commands:
+                    fn, fut = commands.popleft()
                     try:
                         fut.set_result(fn())
                     except BaseException as exc:  # noqa: BLE001 - handed to the caller
                         fut.set_exception(exc)
-                self.driver.step()
+                driver.step()
+                if harness.cycle >= self._wake_cycle:
+                    self._wake_cycle = math.inf
+                    self._wake.set()
         except BaseException as exc:  # noqa: BLE001 - reported by the next API call
             self._error = exc
-            while not self._commands.empty():
-                _, fut = self._commands.get_nowait()
+            self._wake.set()
+            while commands:
+                _, fut = commands.popleft()
                 fut.set_exception(SoftgripError(f"emulator stopped: {exc}"))
 
     # Runs fn() in the driver thread between two steps and returns its result.
@@ -188,7 +193,7 @@ class Emulator:
         if self._thread is None or not self._thread.is_alive():
             return fn()
         fut: Future = Future()
-        self._commands.put((fn, fut))
+        self._commands.append((fn, fut))
         return fut.result(timeout)
 
     # Re-raises an error that stopped the driver thread (a harness abort fails the caller, not the suite).
@@ -260,15 +265,19 @@ class Emulator:
     def emulated_time(self) -> float:
         return self.harness.cycle / F_CPU
 
-    # Blocks until the emulation has advanced `seconds` of emulated time.
+    # Blocks until the emulation has advanced `seconds` of emulated time (woken by the driver thread).
     def wait_emulated(self, seconds: float, timeout: float = 120.0) -> None:
-        end = self.emulated_time + seconds
+        end = self.harness.cycle + int(round(seconds * F_CPU))
         deadline = time.monotonic() + timeout
-        while self.emulated_time < end:
+        while self.harness.cycle < end:
             self.raise_if_failed()
             if time.monotonic() > deadline:
                 raise SoftgripError(f"emulation did not advance {seconds:g} s within {timeout:g} s")
-            time.sleep(0.002)
+            self._wake.clear()
+            self._wake_cycle = min(self._wake_cycle, end)
+            if self.harness.cycle >= end:
+                break
+            self._wake.wait(0.05)
 
     # Records every output edge (cycle, kind, value) until stop_recording().
     def start_recording(self) -> None:

@@ -288,13 +288,22 @@ static void reset_mcu(uint8_t mcusr) {
 	flush_tx(); put8('D'); put_le(now(), 8);
 }
 
-// Reads exactly n bytes from stdin; exits when Python has gone.
+/* Command bytes read from stdin but not parsed yet: one read() brings a whole step's commands. */
+static uint8_t inbuf[1 << 16];
+static size_t in_pos, in_len;
+
+// Reads exactly n bytes from stdin through inbuf; exits when Python has gone.
 static void read_exact(void *p, size_t n) {
 	uint8_t *b = p;
 	while (n) {
-		ssize_t r = read(0, b, n);
-		if (r <= 0) { avr_terminate(avr); exit(0); }
-		b += r; n -= (size_t)r;
+		if (in_pos == in_len) {
+			ssize_t r = read(0, inbuf, sizeof inbuf);
+			if (r <= 0) { avr_terminate(avr); exit(0); }
+			in_pos = 0; in_len = (size_t)r;
+		}
+		size_t k = in_len - in_pos < n ? in_len - in_pos : n;
+		memcpy(b, inbuf + in_pos, k);
+		in_pos += k; b += k; n -= k;
 	}
 }
 // Reads a little-endian integer of n bytes from stdin.

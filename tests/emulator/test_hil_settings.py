@@ -22,9 +22,9 @@ def test_settings_survive_reset_and_corruption_loads_defaults(backend):
         dev.set_setting("link_timeout", 1.25)
         # a first save writes ~250 bytes at 3.4 ms each (about 0.9 s on a Mega): wait for its deferred ACK
         # instead of retrying (a retry while saving is answered BUSY; see docs/emulator.md, findings)
-        dev.ack_timeout, ack_timeout = 5.0, dev.ack_timeout
+        dev.frames.ack_timeout, ack_timeout = 5.0, dev.frames.ack_timeout
         dev.save_settings()
-        dev.ack_timeout = ack_timeout
+        dev.frames.ack_timeout = ack_timeout
         saved = emu.eeprom_read(0, EEPROM)
         written = [i for i in range(EEPROM) if saved[i] != blank[i]]
         assert written, "SAVE_SETTINGS wrote nothing to the EEPROM"

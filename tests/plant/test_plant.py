@@ -233,3 +233,52 @@ def test_toml_round_trip_and_material(tmp_path):
     path.write_text("[pump]\nbogus = 1\n")
     with pytest.raises(ValueError):
         PlantConfig.load(path)
+
+
+def _mask(flags):
+    return sum(1 << c for c, on in enumerate(flags) if on)
+
+
+def test_hold_bits_then_read_is_step_and_the_c_sensors_match_the_python_reference():
+    cfg = PlantConfig()
+    cfg.sensor.supply_sensor = True
+    c, bits, py = Plant(cfg, kernel="c"), Plant(cfg, kernel="c"), Plant(cfg, kernel="python")
+    rng = np.random.default_rng(11)
+    for i in range(300):
+        v, x, pump, dt = rng.random(4) < 0.5, rng.random(4) < 0.2, float(rng.random()), float(rng.uniform(2e-4, 3e-3))
+        oc, op = c.step(dt, v, pump, x), py.step(dt, v, pump, x)
+        bits.hold_bits(dt, _mask(v), pump, _mask(x))
+        ob = bits.read()
+        for out in (ob, op):
+            assert np.allclose(out.sensor_volts, oc.sensor_volts, rtol=1e-9, atol=1e-9)
+            assert np.isclose(out.supply_volts, oc.supply_volts, rtol=1e-9, atol=1e-9)
+            assert np.allclose(out.pressure, oc.pressure, rtol=1e-9, atol=1e-6) and out.time == pytest.approx(oc.time)
+    assert np.array_equal(bits.S, c.S) and np.array_equal(bits.GS, c.GS)
+    assert 0.2 < oc.supply_volts < 4.9 and np.all(oc.sensor_volts > 0.1)
+
+
+class _ShutAll:
+    def command(self, plant, dt, valves, pump, exhaust):
+        return np.zeros_like(valves), pump, exhaust
+
+
+class _CountSteps:
+    def __init__(self):
+        self.n = 0
+
+    def state(self, plant, dt):
+        self.n += 1
+
+
+def test_hold_bits_honours_effects_even_when_the_list_is_edited_directly():
+    plant = Plant()
+    counter = _CountSteps()
+    plant.effects.append(_ShutAll())             # no add_effect, no rebuild: still applied
+    plant.effects.append(counter)
+    for _ in range(50):
+        plant.hold_bits(1e-3, 0b1111, 1.0)
+    assert counter.n == 50 and np.all(plant.read().pressure < 1.0)
+    plant.effects = []
+    for _ in range(50):
+        plant.hold_bits(1e-3, 0b1111, 1.0)
+    assert counter.n == 50 and np.all(plant.read().pressure > 1e3)

@@ -34,7 +34,8 @@ def _cpu_seconds(pid: int) -> float:
 
 # Tick cost, load, speed and telemetry of one backend under load: four channels in PID, telemetry at 500/s.
 # "speed" is emulated s per wall s; "one_core" is emulated s per CPU s of the whole emulation (this process:
-# lockstep driver, plant and client; plus the harness process), the speed it would reach alone on one core.
+# lockstep driver, plant and client; plus the harness process), the speed it would reach alone on one core;
+# "emulation_core" leaves the client out: the driver thread (lockstep, plant, pty) and the harness.
 def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
     from ..client import Device
     from ..emulator import Emulator
@@ -44,13 +45,16 @@ def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
             dev.set_pressure("all", 30e3)
             pid = emu.harness.proc.pid
             s0, w0, c0, h0 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
+            d0 = emu.call(time.thread_time)
             rate, lost = _telemetry(emu, dev, seconds)
+            d1 = emu.call(time.thread_time)
             s1, w1, c1, h1 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
             tx_dropped = dev.status().counters["tx_dropped"]
     ticks = s1.ticks - s0.ticks
     mean = (s1.tick_mean_cycles * s1.ticks - s0.tick_mean_cycles * s0.ticks) / ticks if ticks else 0.0
     emulated = s1.emulated_s - s0.emulated_s
     return {"speed": emulated / (w1 - w0), "one_core": emulated / ((c1 - c0) + (h1 - h0)),
+            "emulation_core": emulated / ((d1 - d0) + (h1 - h0)), "driver_ms": 1e3 * (d1 - d0) / emulated,
             "harness_ms": 1e3 * (h1 - h0) / emulated, "python_ms": 1e3 * (c1 - c0) / emulated,
             "tick_mean": mean, "tick_max": s1.tick_max_cycles, "rate": rate, "lost": lost + tx_dropped}
 
@@ -120,7 +124,12 @@ def run() -> list[Figure]:
             Figure("emulation speed, avr backend, one core", round(avr["one_core"], 2), "x real time", ">= 3",
                    avr["one_core"] >= 3, baseline=f"raw simavr {raw:.2f}x ({avr['one_core'] / raw:.0%} of it)",
                    note=f"emulated s per CPU s; per emulated s: harness {avr['harness_ms']:.0f} ms, "
-                        f"driver + plant + client {avr['python_ms']:.0f} ms; wall {avr['speed']:.2f}x (shared machine)"),
+                        f"driver + plant + client {avr['python_ms']:.0f} ms (driver thread {avr['driver_ms']:.0f}); "
+                        f"wall {avr['speed']:.2f}x (shared machine)"),
+            Figure("emulation speed, avr backend, without the client", round(avr["emulation_core"], 2), "x real time",
+                   "reference", None, baseline=f"raw simavr {raw:.2f}x ({avr['emulation_core'] / raw:.0%} of it)",
+                   note="driver thread (lockstep, plant, pty) + harness, per CPU s; the client decoding 500 frames/s "
+                        "is the host's work"),
             Figure("lossless telemetry, avr backend", round(avr["rate"], 1), "frames/s", ">= 500, 0 lost",
                    avr["rate"] >= 499.5 and avr["lost"] == 0, note=f"{avr['lost']} lost in 5 emulated s"),
         ]
@@ -128,7 +137,11 @@ def run() -> list[Figure]:
         Figure("emulation speed, native backend, one core", round(native["one_core"], 2), "x real time", ">= 50",
                native["one_core"] >= 50,
                note=f"core on the host, 5 ms lockstep steps; per emulated s: harness {native['harness_ms']:.0f} ms, "
-                    f"driver + plant + client {native['python_ms']:.0f} ms; wall {native['speed']:.2f}x"),
+                    f"driver + plant + client {native['python_ms']:.0f} ms (driver thread {native['driver_ms']:.0f}); "
+                    f"wall {native['speed']:.2f}x"),
+        Figure("emulation speed, native backend, without the client", round(native["emulation_core"], 2),
+               "x real time", "reference", None,
+               note="driver thread (lockstep, plant, pty) + harness, per CPU s"),
         Figure("lossless telemetry, native backend", round(native["rate"], 1), "frames/s", ">= 500, 0 lost",
                native["rate"] >= 499.5 and native["lost"] == 0, note=f"{native['lost']} lost in 30 emulated s"),
     ]

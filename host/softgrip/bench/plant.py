@@ -53,6 +53,12 @@ def run() -> list[Figure]:
     for _ in range(n):
         plant.step(1e-3, v, 1.0)
     rate = n / (time.perf_counter() - start)
+    start = time.perf_counter()
+    for _ in range(n):
+        plant.hold_bits(1e-3, 0b0101, 1.0)
+        plant.read()
+    rate_bits = n / (time.perf_counter() - start)
     figs.append(Figure("Plant.step calls, 4 channels, 1 ms steps", round(rate), "steps/s", "",
-                       None, "", f"= {rate / 1000:.0f}x real time per call; Python call overhead dominates"))
+                       None, f"hold_bits + read (the lockstep driver's calls) {rate_bits:.0f}/s",
+                       f"= {rate / 1000:.0f}x real time per call"))
     return figs

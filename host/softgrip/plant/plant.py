@@ -20,6 +20,9 @@ from .faults import make_fault
 from .mechanics import bending_angle, equivalent_bending_stiffness, geometry_arrays, volume_per_radian
 
 
+_POOL_ROWS = 1024
+
+
 @dataclass
 class PlantOutput:
     sensor_volts: np.ndarray     # (n_ch,) V, sensor outputs
@@ -136,6 +139,9 @@ class Plant:
         self._sens = np.concatenate([self._sensor_offset, self._sensor_gain, self._sensor_noise])
         self._z = np.empty(self.n + 1)           # the sensor noise of one read (the last: the supply sensor)
         self._sens_ptrs = (self._sens.ctypes.data, self._z.ctypes.data)
+        # read() hands out rows of a block allocated _POOL_ROWS at a time (each output owns its row: a fresh block
+        # when this one is used up), so a read needs no allocation and no address look-up of its own
+        self._pool, self._pool_addr, self._pool_next = np.empty((0, 3 * self.n + 2)), 0, 0
         self.P, self.T, self.GP = np.ascontiguousarray(P), np.ascontiguousarray(T), gp
         self._index_effects()
         if hasattr(self, "S"):
@@ -255,10 +261,15 @@ class Plant:
         vcc = sc.vcc * self._vcc_factor
         supply = bool(sc.supply_sensor)
         self._rng.standard_normal(out=self._z if supply else self._z[:n])
-        out = np.empty(3 * n + 2)
+        row = self._pool_next
+        if row >= len(self._pool):
+            self._pool = np.empty((_POOL_ROWS, 3 * n + 2))
+            self._pool_addr, row = self._pool.ctypes.data, 0
+        self._pool_next = row + 1
+        out = self._pool[row]
         gp, _, _, s, gs = self._ptrs
         self._lib.sg_sense(n, gp, s, gs, self._sens_ptrs[0], vcc, sc.v_min, vcc - sc.v_max_margin, self._sens_ptrs[1],
-                           supply, out.ctypes.data)
+                           supply, self._pool_addr + row * (3 * n + 2) * 8)
         res = PlantOutput(out[:n], out[n:2 * n], out[2 * n:3 * n], float(out[3 * n + 1]), float(out[3 * n]), float(vcc),
                           self.time)
         for e in self._outputters:

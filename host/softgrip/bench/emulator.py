@@ -107,9 +107,13 @@ def run() -> list[Figure]:
     figs: list[Figure] = []
     native = _loaded_run("native", 30.0, 5000.0)
     if simavr_available():
+        # the ceiling is measured just before and just after the lockstep run and averaged: on a shared machine
+        # simavr's speed per CPU s drifts with the load, and the ratio should compare like with like
+        raw_before = _raw_simavr_speed(loaded=True)
         avr = _loaded_run("avr", 5.0, 1000.0)
+        raw_after = _raw_simavr_speed(loaded=True)
         raw_idle = _raw_simavr_speed()
-        raw = _raw_simavr_speed(loaded=True)
+        raw = (raw_before + raw_after) / 2
         figs += [
             Figure("control tick, mean (simavr, GPIOR0)", round(avr["tick_mean"]), "cycles", f"<= {TICK_BUDGET}",
                    avr["tick_mean"] <= TICK_BUDGET, note="4 channels PID, telemetry 500/s"),
@@ -120,7 +124,8 @@ def run() -> list[Figure]:
                    avr["tick_mean"] <= TICK_BUDGET),
             Figure("raw simavr ceiling, same load", round(raw, 2), "x real time", "reference", None,
                    baseline=f"idle firmware {raw_idle:.2f}x",
-                   note="harness alone, emulated s per CPU s: 4 channels PID, telemetry 500/s, no plant, no pty"),
+                   note=f"harness alone, emulated s per CPU s: 4 channels PID, telemetry 500/s, no plant, no pty; "
+                        f"mean of {raw_before:.2f}x before and {raw_after:.2f}x after the avr lockstep run"),
             Figure("emulation speed, avr backend, one core", round(avr["one_core"], 2), "x real time", ">= 3",
                    avr["one_core"] >= 3, baseline=f"raw simavr {raw:.2f}x ({avr['one_core'] / raw:.0%} of it)",
                    note=f"emulated s per CPU s; per emulated s: harness {avr['harness_ms']:.0f} ms, "

@@ -37,4 +37,9 @@ def test_speed_factor_paces_faster():
         t0, e0 = time.monotonic(), emu.emulated_time
         time.sleep(1.0)
         ratio = (emu.emulated_time - e0) / (time.monotonic() - t0)
-    assert 2.7 < ratio < 3.3
+        emu.set_speed("max")                  # what the shared machine allows right now: the bound from below
+        t1, e1 = time.monotonic(), emu.emulated_time
+        time.sleep(0.5)
+        ceiling = (emu.emulated_time - e1) / (time.monotonic() - t1)
+    assert ratio < 3.3
+    assert ratio > 0.9 * min(3.0, ceiling), f"paced {ratio:.2f}x, unpaced {ceiling:.2f}x"

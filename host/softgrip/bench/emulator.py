@@ -34,7 +34,8 @@ def _cpu_seconds(pid: int) -> float:
 
 # Tick cost, load, speed and telemetry of one backend under load: four channels in PID, telemetry at 500/s.
 # "speed" is emulated s per wall s; "one_core" is emulated s per CPU s of the whole emulation (this process:
-# lockstep driver, plant and client; plus the harness process), the speed it would reach alone on one core.
+# lockstep driver, plant and client; plus the harness process), the speed it would reach alone on one core;
+# "emulation_core" leaves the client out: the driver thread (lockstep, plant, pty) and the harness.
 def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
     from ..client import Device
     from ..emulator import Emulator
@@ -44,13 +45,16 @@ def _loaded_run(backend: str, seconds: float, step_us: float) -> dict:
             dev.set_pressure("all", 30e3)
             pid = emu.harness.proc.pid
             s0, w0, c0, h0 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
+            d0 = emu.call(time.thread_time)
             rate, lost = _telemetry(emu, dev, seconds)
+            d1 = emu.call(time.thread_time)
             s1, w1, c1, h1 = emu.stats(), time.monotonic(), time.process_time(), _cpu_seconds(pid)
             tx_dropped = dev.status().counters["tx_dropped"]
     ticks = s1.ticks - s0.ticks
     mean = (s1.tick_mean_cycles * s1.ticks - s0.tick_mean_cycles * s0.ticks) / ticks if ticks else 0.0
     emulated = s1.emulated_s - s0.emulated_s
     return {"speed": emulated / (w1 - w0), "one_core": emulated / ((c1 - c0) + (h1 - h0)),
+            "emulation_core": emulated / ((d1 - d0) + (h1 - h0)), "driver_ms": 1e3 * (d1 - d0) / emulated,
             "harness_ms": 1e3 * (h1 - h0) / emulated, "python_ms": 1e3 * (c1 - c0) / emulated,
             "tick_mean": mean, "tick_max": s1.tick_max_cycles, "rate": rate, "lost": lost + tx_dropped}
 
@@ -103,9 +107,13 @@ def run() -> list[Figure]:
     figs: list[Figure] = []
     native = _loaded_run("native", 30.0, 5000.0)
     if simavr_available():
+        # the ceiling is measured just before and just after the lockstep run and averaged: on a shared machine
+        # simavr's speed per CPU s drifts with the load, and the ratio should compare like with like
+        raw_before = _raw_simavr_speed(loaded=True)
         avr = _loaded_run("avr", 5.0, 1000.0)
+        raw_after = _raw_simavr_speed(loaded=True)
         raw_idle = _raw_simavr_speed()
-        raw = _raw_simavr_speed(loaded=True)
+        raw = (raw_before + raw_after) / 2
         figs += [
             Figure("control tick, mean (simavr, GPIOR0)", round(avr["tick_mean"]), "cycles", f"<= {TICK_BUDGET}",
                    avr["tick_mean"] <= TICK_BUDGET, note="4 channels PID, telemetry 500/s"),
@@ -116,11 +124,17 @@ def run() -> list[Figure]:
                    avr["tick_mean"] <= TICK_BUDGET),
             Figure("raw simavr ceiling, same load", round(raw, 2), "x real time", "reference", None,
                    baseline=f"idle firmware {raw_idle:.2f}x",
-                   note="harness alone, emulated s per CPU s: 4 channels PID, telemetry 500/s, no plant, no pty"),
+                   note=f"harness alone, emulated s per CPU s: 4 channels PID, telemetry 500/s, no plant, no pty; "
+                        f"mean of {raw_before:.2f}x before and {raw_after:.2f}x after the avr lockstep run"),
             Figure("emulation speed, avr backend, one core", round(avr["one_core"], 2), "x real time", ">= 3",
                    avr["one_core"] >= 3, baseline=f"raw simavr {raw:.2f}x ({avr['one_core'] / raw:.0%} of it)",
                    note=f"emulated s per CPU s; per emulated s: harness {avr['harness_ms']:.0f} ms, "
-                        f"driver + plant + client {avr['python_ms']:.0f} ms; wall {avr['speed']:.2f}x (shared machine)"),
+                        f"driver + plant + client {avr['python_ms']:.0f} ms (driver thread {avr['driver_ms']:.0f}); "
+                        f"wall {avr['speed']:.2f}x (shared machine)"),
+            Figure("emulation speed, avr backend, without the client", round(avr["emulation_core"], 2), "x real time",
+                   "reference", None, baseline=f"raw simavr {raw:.2f}x ({avr['emulation_core'] / raw:.0%} of it)",
+                   note="driver thread (lockstep, plant, pty) + harness, per CPU s; the client decoding 500 frames/s "
+                        "is the host's work"),
             Figure("lossless telemetry, avr backend", round(avr["rate"], 1), "frames/s", ">= 500, 0 lost",
                    avr["rate"] >= 499.5 and avr["lost"] == 0, note=f"{avr['lost']} lost in 5 emulated s"),
         ]
@@ -128,7 +142,11 @@ def run() -> list[Figure]:
         Figure("emulation speed, native backend, one core", round(native["one_core"], 2), "x real time", ">= 50",
                native["one_core"] >= 50,
                note=f"core on the host, 5 ms lockstep steps; per emulated s: harness {native['harness_ms']:.0f} ms, "
-                    f"driver + plant + client {native['python_ms']:.0f} ms; wall {native['speed']:.2f}x"),
+                    f"driver + plant + client {native['python_ms']:.0f} ms (driver thread {native['driver_ms']:.0f}); "
+                    f"wall {native['speed']:.2f}x"),
+        Figure("emulation speed, native backend, without the client", round(native["emulation_core"], 2),
+               "x real time", "reference", None,
+               note="driver thread (lockstep, plant, pty) + harness, per CPU s"),
         Figure("lossless telemetry, native backend", round(native["rate"], 1), "frames/s", ">= 500, 0 lost",
                native["rate"] >= 499.5 and native["lost"] == 0, note=f"{native['lost']} lost in 30 emulated s"),
     ]

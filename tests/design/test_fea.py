@@ -118,3 +118,20 @@ def test_dask_cluster_runs_and_the_cache_resumes(tmp_path):
     again = run_designs(designs, 5e3, h=H, options={"blocked": False}, cache=cache, workers=1,
                         progress=lambda done, n, r: seen.append(done))
     assert seen == [2] and [r.angle for r in again] == [r.angle for r in first]
+
+
+def test_volume_control_meets_the_pressure_path():
+    """The cavity volume as the load, the pressure an unknown: at the volume of a pressure-controlled
+    state it finds that state's pressure and shape again; the auto path ends at the target pressure."""
+    res, fe, u = analyse(SMALL, 20e3, h=H, blocked=False)
+    assert res.end == "target pressure" and res.volume_control_from is None
+    v = res.volume[-1] / 2.0
+    pe = np.zeros(len(fe.mesh.cells))
+    w, _, p, _ = fe.newton_volume(np.zeros(fe.ndof), pe, 0.5 * 20e3, v)
+    assert p == pytest.approx(20e3, rel=1e-4)
+    assert np.max(np.abs(w - u)) <= 1e-3 * np.max(np.abs(u))
+    vres, _, _ = analyse(SMALL, 20e3, h=H, blocked=False, control="volume")
+    assert vres.end == "target pressure" and vres.pressure[-1] == pytest.approx(20e3, rel=1e-5)
+    assert vres.angle == pytest.approx(res.angle, abs=0.05)
+    with pytest.raises(FEInputError):
+        analyse(SMALL, 20e3, h=H, control="arc")

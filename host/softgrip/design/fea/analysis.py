@@ -44,14 +44,20 @@ class FEResult:
     element_size: float = 0.0
     seconds: float = 0.0
     stopped_at_contact: bool = False
+    volume_control_from: float | None = None            # Pa, where the path switched to volume control
+    limit_pressure: float | None = None                 # Pa, the pressure's maximum when the path passed one
+    limit_angle_deg: float | None = None
+    end: str = ""                                       # why the path ended
 
     @property
     def angle(self) -> float:
         return self.angle_deg[-1]
 
-    # Angle (deg) at pressure p (Pa) by interpolation along the load path.
+    # Angle (deg) at pressure p (Pa) by interpolation along the rising part of the load path (up to the
+    # pressure's first maximum).
     def angle_at(self, p: float) -> float:
-        return float(np.interp(p, self.pressure, self.angle_deg))
+        n = int(np.argmax(np.diff(self.pressure) <= 0)) + 1 if np.any(np.diff(self.pressure) <= 0) else None
+        return float(np.interp(p, self.pressure[:n], self.angle_deg[:n]))
 
     # dV/dp (m^3/Pa) at each step by finite differences along the path.
     def compliance(self) -> list:
@@ -123,10 +129,18 @@ def _tip_gap(fe: FingerFE, u):
 def analyse(geom: FingerGeometry, pressure: float, law=None, h: float = DEFAULT_H,
             kappa_ratio: float = DEFAULT_KAPPA_RATIO, blocked: bool = True, stop_at_contact: bool = False,
             first_step: float = 1e3, max_step: float = 15e3, min_step: float = 50.0,
+            control: str = "auto", max_volume_ratio: float = 20.0, max_volume_steps: int = 200,
             progress=None) -> tuple[FEResult, FingerFE, np.ndarray]:
+    """control: "pressure" (load stepping on the pressure; a path that cannot go on raises ConvergenceError),
+    "volume" (the cavity volume is the load parameter and the pressure an unknown from the start) or "auto"
+    (pressure steps while they converge, then volume control on from the last converged state). Under volume
+    control the path ends at the target pressure, at the first self-contact, at max_volume_ratio times the
+    initial cavity volume or after max_volume_steps steps; res.end says which."""
     law = law or paper_silicone()
     if not pressure > 0:
         raise FEInputError("pressure must be positive")
+    if control not in ("auto", "pressure", "volume"):
+        raise FEInputError(f"control must be auto, pressure or volume, not {control!r}")
     try:
         solid = finger_solid(geom)
         mesh = finger_mesh(solid, h)
@@ -141,7 +155,7 @@ def analyse(geom: FingerGeometry, pressure: float, law=None, h: float = DEFAULT_
     _record(res, fe, u, 0.0, v0, 0.0, 0)
     prev = None                                     # (u, pe, p) of the step before, for the secant predictor
     p, dp = 0.0, min(first_step, pressure)
-    while p < pressure * (1 - 1e-12):
+    while control != "volume" and p < pressure * (1 - 1e-12):
         target = min(p + dp, pressure)
         if prev is not None:
             w = (target - p) / (p - prev[2])
@@ -153,6 +167,8 @@ def analyse(geom: FingerGeometry, pressure: float, law=None, h: float = DEFAULT_
         except ConvergenceError:
             dp *= 0.5
             if dp < min_step:
+                if control == "auto":
+                    break
                 raise ConvergenceError(f"load stepping failed at {p / 1e3:.2f} kPa (step below "
                                        f"{min_step / 1e3:.2f} kPa)") from None
             continue
@@ -165,11 +181,73 @@ def analyse(geom: FingerGeometry, pressure: float, law=None, h: float = DEFAULT_
         if _contact(res) and stop_at_contact:
             res.stopped_at_contact = True
             break
+    if res.stopped_at_contact:
+        res.end = "self-contact"
+    elif p >= pressure * (1 - 1e-12):
+        res.end = "target pressure"
+    else:
+        res.volume_control_from = p
+        u, pe = _volume_path(fe, res, u, pe, p, prev, pressure, max_volume_ratio, max_volume_steps, progress)
     _contact(res)
-    if blocked and not res.stopped_at_contact:
+    if blocked and res.end == "target pressure":
         res.blocked_force = blocked_force(fe, pressure)
     res.seconds = time.perf_counter() - t0
     return res, fe, u
+
+
+# The path under volume control from the converged state (u, pe, p) (prev: the state before, or None) until
+# the pressure reaches `pressure`, a self-contact, max_volume_ratio times the initial cavity or max_steps;
+# sets res.end and res.limit_pressure. Returns the last (u, pe).
+def _volume_path(fe, res, u, pe, p, prev, pressure, max_volume_ratio, max_steps, progress):
+    v0 = res.volume[0] / 2.0
+    v = res.volume[-1] / 2.0
+    prev = None if prev is None else (prev[0], prev[1], prev[2], res.volume[-2] / 2.0)
+    dv = (v - prev[3]) if prev is not None else 2e-3 * v0
+    dv_min, dv_max = 1e-6 * v0, 0.05 * v0
+    for _ in range(max_steps):
+        target = v + dv
+        if prev is not None:
+            w = dv / (v - prev[3])
+            guess = (u + w * (u - prev[0]), pe + w * (pe - prev[1]), p + w * (p - prev[2]))
+        else:
+            guess = (u, pe, p)
+        try:
+            nu, npe, npr, its = fe.newton_volume(*guess, target)
+        except ConvergenceError:
+            dv *= 0.5
+            if dv < dv_min:
+                res.end = f"volume steps below {dv_min * 2e9:.3g} mm^3 at {p / 1e3:.2f} kPa"
+                break
+            continue
+        if npr >= pressure and p < pressure:     # land on the target pressure (secant in the volume)
+            for _ in range(6):
+                f = (pressure - p) / (npr - p)
+                target = v + f * (target - v)
+                nu, npe, npr, its = fe.newton_volume(u + f * (nu - u), pe + f * (npe - pe), pressure, target)
+                if abs(npr - pressure) <= 1e-6 * pressure:
+                    break
+        prev, u, pe, p, v = (u, pe, p, v), nu, npe, npr, target
+        _record(res, fe, u, p, v, res.angle_deg[-1], its)
+        if progress:
+            progress(p, res.angle_deg[-1])
+        if len(res.pressure) > 2 and res.pressure[-2] > max(res.pressure[-3], p) and res.limit_pressure is None:
+            res.limit_pressure, res.limit_angle_deg = res.pressure[-2], res.angle_deg[-2]
+        if res.groove_gap[-1] <= 0 or res.tip_gap[-1] <= 0:
+            res.stopped_at_contact, res.end = True, "self-contact"
+            break
+        if p >= pressure * (1 - 1e-6):
+            res.end = "target pressure"
+            break
+        if v >= max_volume_ratio * v0:
+            res.end = f"cavity at {max_volume_ratio:g} times its initial volume"
+            break
+        if p <= 0:
+            res.end = "pressure fell to zero"
+            break
+        dv = min(dv * (1.5 if its <= 8 else 1.0), dv_max)
+    else:
+        res.end = f"{max_steps} volume steps"
+    return u, pe
 
 
 def _record(res, fe, u, p, vol, last_deg, its):

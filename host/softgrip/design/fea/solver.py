@@ -154,6 +154,16 @@ class FingerFE:
     # |du . r| below 1e-16 of the first iteration's; a full step that turns an element inside out is halved.
     # Returns (u, pe, iterations) or raises ConvergenceError.
     def newton(self, u, pe, p, extra_fixed=None, max_iter=12, tol_u=1e-5):
+        u, pe, _, it = self._newton(u, pe, p, None, extra_fixed, max_iter, tol_u)
+        return u, pe, it
+
+    # Newton's method with the half-cavity volume prescribed (volume) and the gas pressure an unknown (p is
+    # its guess): the bordered system [K -q; -q^T 0] [du; dp] = -[r; V - volume], q = dV/du, solved with one
+    # factorisation of K (two right-hand sides). Passes limit points of the pressure. Returns (u, pe, p, its).
+    def newton_volume(self, u, pe, p, volume, max_iter=12, tol_u=1e-5):
+        return self._newton(u, pe, p, volume, None, max_iter, tol_u)
+
+    def _newton(self, u, pe, p, volume, extra_fixed, max_iter, tol_u):
         free = ~self.fixed
         if extra_fixed is not None:
             free[extra_fixed] = False
@@ -163,36 +173,59 @@ class FingerFE:
         while it < max_iter:
             it += 1
             try:
-                r, K, _, c, g = self.residual(u, p, pe)
+                r, K, vol, c, g = self.residual(u, p, pe)
             except FloatingPointError as exc:
-                if last is None or last[4] < 1e-2:
+                if last is None or last[5] < 1e-2:
                     raise ConvergenceError(str(exc)) from None
-                u0, pe0, du, dpe, alpha = last               # back off along the last step
+                u0, pe0, p0, du, dpe, dp, alpha = last       # back off along the last step
                 alpha *= 0.5
-                u, pe, last = u0 + alpha * du, pe0 + alpha * dpe, (u0, pe0, du, dpe, alpha)
+                u, pe, p = u0 + alpha * du, pe0 + alpha * dpe, p0 + alpha * dp
+                last = (u0, pe0, p0, du, dpe, dp, alpha)
                 continue
             du = np.zeros_like(u)
+            dp = 0.0
             try:
-                du[free] = spla.splu(K[free][:, free].tocsc(), permc_spec="NATURAL").solve(-r[free])
+                lu = spla.splu(K[free][:, free].tocsc(), permc_spec="NATURAL")
+                du[free] = lu.solve(-r[free])
+                if volume is not None:                       # bordered solve: K b = q, dp from the constraint
+                    q = self.volume_gradient(u)[free]
+                    b = lu.solve(q)
+                    dp = (volume - vol - q @ du[free]) / (q @ b)
+                    du[free] += dp * b
             except RuntimeError as exc:                      # singular tangent
                 raise ConvergenceError(f"singular tangent ({exc})") from None
             energy = abs(float(du @ r))
             e_ref = energy if e_ref is None else e_ref
             step = float(np.max(np.abs(du)))
             if _DEBUG:
-                print(f"  newton {it} |r| {np.linalg.norm(r[free]):.3e} |du| {step:.3e} E {energy:.3e}", flush=True)
+                print(f"  newton {it} |r| {np.linalg.norm(r[free]):.3e} |du| {step:.3e} E {energy:.3e}"
+                      f" p {p:.1f} dp {dp:.3e}", flush=True)
             if not np.isfinite(step) or step > 0.5 * self.mesh.solid.geometry.length:
                 raise ConvergenceError("Newton diverged")
             dpe = self.kappa / self.vol0 * (np.einsum("ek,ek->e", g, du[self.edofs]) + c)
-            last = (u, pe, du, dpe, 1.0)
-            u, pe = u + du, pe + dpe
-            if step <= tol_u * size or energy <= 1e-16 * e_ref:
+            last = (u, pe, p, du, dpe, dp, 1.0)
+            u, pe, p = u + du, pe + dpe, p + dp
+            small_dp = volume is None or abs(dp) <= 1e-6 * max(abs(p), 1e3)
+            if (step <= tol_u * size or energy <= 1e-16 * e_ref) and small_dp:
                 try:
                     self.residual(u, p, pe, tangent=False)
-                    return u, pe, it
+                    return u, pe, p, it
                 except FloatingPointError:
                     continue
-        raise ConvergenceError(f"Newton did not converge in {max_iter} iterations at {p / 1e3:.2f} kPa")
+        at = f"{p / 1e3:.2f} kPa" if volume is None else f"volume {2 * volume * 1e6:.3f} cm^3"
+        raise ConvergenceError(f"Newton did not converge in {max_iter} iterations at {at}")
+
+    # dV/du of the half-cavity volume (ndof,): the follower load of a unit pressure.
+    def volume_gradient(self, u):
+        f, _, _ = self._pressure(u, 1.0, False)
+        q = np.zeros(self.ndof)
+        np.add.at(q, self.fdofs, f)
+        return q
+
+    # Smallest det F over all quadrature points at displacement u.
+    def min_jacobian(self, u) -> float:
+        ue = u.reshape(-1, 3)[self.enodes]
+        return float(_det(np.eye(3) + np.einsum("eai,eqaj->eqij", ue, self.grad)).min())
 
     def _load_scale(self, p):
         return max(abs(p), 1.0) * self.mesh.solid.geometry.airbag_length * self.mesh.solid.geometry.airbag_depth

@@ -135,3 +135,20 @@ def test_volume_control_meets_the_pressure_path():
     assert vres.angle == pytest.approx(res.angle, abs=0.05)
     with pytest.raises(FEInputError):
         analyse(SMALL, 20e3, h=H, control="arc")
+
+
+def test_past_the_pressure_maximum_the_volume_path_falls_to_contact():
+    """The two-airbag finger balloons: the pressure has a maximum (dV/dp grows without bound before it, no
+    element inverted), pressure stepping stops there, volume control follows the falling branch until the
+    groove walls touch."""
+    res, fe, u = analyse(SMALL, 500e3, h=H, blocked=False)
+    assert res.limit_pressure is not None and 100e3 < res.limit_pressure < 250e3
+    assert res.volume_control_from == pytest.approx(res.limit_pressure, rel=0.01)
+    i = res.pressure.index(res.limit_pressure)
+    dvdp = np.diff(res.volume[:i]) / np.diff(res.pressure[:i])
+    assert dvdp[-1] > 10 * dvdp[0]
+    assert np.all(np.diff(res.volume[i:]) > 0) and res.pressure[-1] < 0.9 * res.limit_pressure
+    assert res.end == "self-contact" and res.contact_kind == "groove walls"
+    assert res.contact_angle_deg > res.limit_angle_deg
+    assert fe.min_jacobian(u) > 0
+    assert res.blocked_force is None

@@ -2,8 +2,9 @@
 
 Total Lagrangian; Q1/P0 mean-dilatation treatment of the near-incompressibility (kappa = kappa_ratio * mu);
 the gas pressure is a follower load on the deformed cavity walls (its load stiffness is assembled, so Newton
-converges quadratically); the fixed end face is clamped and y = 0 is a symmetry plane. Pressure is applied in
-load steps with Newton's method; a step that diverges (or turns an element inside out) is cut in half.
+converges quadratically); the fixed end face is clamped and y = 0 is a symmetry plane. Newton's method at a
+prescribed pressure, or at a prescribed cavity volume with the pressure an unknown (which passes the
+pressure's limit points); a step that turns an element inside out is cut in half.
 scikit-fem gives the mesh, the reference basis, its quadrature and the Jacobians; the element loops are
 vectorised numpy; the linear systems go to SuperLU (scipy).
 """

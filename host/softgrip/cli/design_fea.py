@@ -120,6 +120,11 @@ def _fea(args) -> int:
         print(f"self-contact: {res.contact_kind} from {res.contact_pressure/1e3:.1f} kPa (angle {res.contact_angle_deg:.1f} deg)"
               + ("; the load path stops there" if res.stopped_at_contact else "; beyond it the FE detects, "
                  "does not enforce, contact"))
+    if res.limit_pressure is not None:
+        print(f"pressure maximum (ballooning limit point) {res.limit_pressure/1e3:.1f} kPa at {res.limit_angle_deg:.1f} deg: "
+              "past it the path is volume-controlled; a pressure-regulated finger snaps there")
+    if res.end:
+        print(f"path ends: {res.end}")
     if res.blocked_force is not None:
         print(f"tip blocked force {res.blocked_force:.3f} N")
     return 0

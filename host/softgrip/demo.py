@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SoftgripError
+from .units import parse_pressure
 
 RIG = ("emulated board: softgrip firmware in simavr (atmega2560, 16 MHz) on a pty, closed through the simulated "
        "plant softgrip.plant (paper final design, default pneumatics); bending angles are the simulated finger's")
@@ -217,7 +218,9 @@ def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Pa
 
     gmeta = glog.meta.get("experiment", {}).get("grasp", {})
     mass = float(gmeta.get("mass_kg", 0.3))
-    hold = glog.setpoint[:, 0] > 0.9 * np.nanmax(glog.setpoint[:, 0])
+    # the experiment's grip pressure (a row left over from the previous experiment may show its setpoint)
+    target = parse_pressure(gmeta["pressure"]) if "pressure" in gmeta else np.nanmax(glog.setpoint[:, 0])
+    hold = np.abs(glog.setpoint[:, 0] - target) < 0.1 * target
     p_hold = float(np.nanmean(glog.pressure[hold])) if hold.any() else float("nan")
     cap_curve = np.array([grasp_capacity(cfg.finger, p, law, fingers=cfg.channels) for p in p_model])
     cap_hold = grasp_capacity(cfg.finger, p_hold, law, fingers=cfg.channels)
@@ -287,7 +290,7 @@ def _summary(out_dir: Path, rig_levels: dict, mass, p_hold, cap_hold, speeds: di
             lines.append(f"{lv['setpoint'] / 1e3:12.0f} {' '.join(f'{p / 1e3:7.1f}' for p in lv['pressure']):>34} "
                          f"{' '.join(f'{r / 1e3:5.2f}' for r in lv['ripple']):>24} {angles:>24}  {step_verdict(lv)}")
         if any(np.any(bounded_angle_deg(lv["angle"])[1]) for lv in levels):
-            lines.append(f"{'':12} angles shown as >{MODEL_RANGE_DEG:.0f}: beyond model range (self-contact not modelled)")
+            lines.append(f"{'':12} angles shown as >{MODEL_RANGE_DEG:.0f}: past one turn, beyond the plot")
         lines.append(f"frames recorded: {len(log)}, lost on the link: {log.frames_lost}")
         if speeds.get(rig, 1.0) < 0.95:   # the experiment is timed by the host clock: its holds shrank
             lines.append(f"WARNING: the emulation ran at {speeds[rig]:.2f}x real time (a busy machine), so each hold "

@@ -15,8 +15,10 @@ FREQUENCY = {"hz": 1.0, "khz": 1e3}
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-zA-Zµ]*)\s*$")
 
 
-# Parses "50kPa", "0.5 MPa", "7psi" (or a bare number in default_unit) into SI using table.
 def parse_quantity(text: str | float, table: dict[str, float], default_unit: str | None, what: str) -> float:
+    """Parses text such as "50kPa", "0.5 MPa", "7psi" (or a bare number, read in default_unit) into SI using table, whose
+    factors convert each unit to SI.
+    """
     if isinstance(text, (int, float)):
         return float(text) * table[default_unit.lower()] if default_unit else float(text)
     m = _NUMBER.match(str(text))
@@ -32,21 +34,21 @@ def parse_quantity(text: str | float, table: dict[str, float], default_unit: str
     return value * table[unit]
 
 
-# Pressure in Pa from text such as "50kPa", "0.1MPa", "2bar", "7psi"; a bare number is read in default_unit.
 def parse_pressure(text: str | float, default_unit: str | None = "kPa") -> float:
+    """Pressure in Pa from text such as "50kPa", "0.1MPa", "2bar", "7psi"; a bare number is read in default_unit."""
     return parse_quantity(text, PRESSURE, default_unit, "pressure")
 
 
-# Length in m from text such as "16mm"; a bare number is read in default_unit.
 def parse_length(text: str | float, default_unit: str | None = "mm") -> float:
+    """Length in m from text such as "16mm"; a bare number is read in default_unit."""
     return parse_quantity(text, LENGTH, default_unit, "length")
 
 
-# Duration in s from text such as "250ms"; a bare number is read in default_unit.
 def parse_duration(text: str | float, default_unit: str | None = "s") -> float:
+    """Duration in s from text such as "250ms"; a bare number is read in default_unit."""
     return parse_quantity(text, TIME, default_unit, "duration")
 
 
-# Mass in kg from text such as "300g"; a bare number is read in default_unit.
 def parse_mass(text: str | float, default_unit: str | None = "g") -> float:
+    """Mass in kg from text such as "300g"; a bare number is read in default_unit."""
     return parse_quantity(text, MASS, default_unit, "mass")

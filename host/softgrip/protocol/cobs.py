@@ -6,8 +6,8 @@ class CobsError(ValueError):
     """The bytes are not a valid COBS encoding."""
 
 
-# Encodes data so that it contains no zero byte (the 0x00 delimiter is not added).
 def encode(data: bytes) -> bytes:
+    """Encodes data so that it contains no zero byte (the 0x00 delimiter is not added)."""
     out = bytearray(b"\x00")
     code_pos = 0
     code = 1
@@ -33,8 +33,8 @@ def encode(data: bytes) -> bytes:
     return bytes(out)
 
 
-# Decodes one COBS block sequence (without the delimiter); raises CobsError when malformed.
 def decode(data: bytes) -> bytes:
+    """Decodes one COBS block sequence (without the delimiter); raises CobsError when malformed."""
     if 0 in data:
         raise CobsError("zero byte inside a COBS frame")
     out = bytearray()

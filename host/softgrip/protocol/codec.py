@@ -17,6 +17,7 @@ class DecodeError(ValueError):
 
 @dataclass
 class Message:
+    """A decoded message: its name, sequence number and field values in SI units."""
     name: str
     seq: int
     fields: dict
@@ -40,8 +41,8 @@ def _raw(field, value):
     return raw
 
 
-# Packs a message's payload from SI values; per-channel fields are given as lists.
 def encode_payload(name: str, **values) -> bytes:
+    """Packs a message's payload from SI values (Pa, s, duty as a fraction); per-channel fields are given as lists."""
     spec = MESSAGES[name]
     out = spec.fixed.pack(*(_raw(f, values[f.name]) for f in spec.fields))
     if spec.channel_fields:
@@ -58,8 +59,8 @@ def _whole_struct(spec_id: int, channels: int) -> struct.Struct:
     return struct.Struct("<" + "".join(f.code for f in spec.fields) + per * channels)
 
 
-# Number of channels a payload of this length carries, or DecodeError when it fits none.
 def channels_in(spec: MessageSpec, length: int) -> int:
+    """Number of channels a payload of this length (bytes) carries; DecodeError when it fits none."""
     if not spec.channel_fields:
         if length != spec.fixed.size:
             raise DecodeError(f"{spec.name}: payload of {length} bytes, expected {spec.fixed.size}")
@@ -70,8 +71,8 @@ def channels_in(spec: MessageSpec, length: int) -> int:
     return extra // spec.per_channel.size
 
 
-# Decodes a payload into a dict of SI values (per-channel fields as numpy arrays).
 def decode_payload(msg_id: int, payload: bytes) -> tuple[str, dict]:
+    """Decodes a payload into (message name, dict of SI values); per-channel fields are numpy arrays."""
     spec = MESSAGES_BY_ID.get(msg_id)
     if spec is None:
         raise DecodeError(f"unknown message id 0x{msg_id:02X}")

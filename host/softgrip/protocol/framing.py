@@ -12,20 +12,21 @@ TRAILER = 2         # crc16
 MAX_FRAME = HEADER + MAX_PAYLOAD + 8 * 7 + 48 + TRAILER  # generous: longest telemetry at 8 channels fits
 
 
-# CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF), the checksum of every frame.
 def crc16(data: bytes) -> int:
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF), the checksum of every frame."""
     return crc_hqx(data, 0xFFFF)
 
 
 @dataclass(frozen=True, slots=True)
 class Frame:
+    """One verified frame: sequence number, message id and payload bytes."""
     seq: int
     msg_id: int
     payload: bytes
 
 
-# Builds the bytes of one frame, delimiter included.
 def encode_frame(seq: int, msg_id: int, payload: bytes = b"") -> bytes:
+    """Builds the bytes of one frame, delimiter included."""
     body = bytes((seq & 0xFF, msg_id)) + payload
     crc = crc16(body)
     return cobs.encode(body + bytes((crc & 0xFF, crc >> 8))) + b"\x00"
@@ -46,10 +47,11 @@ class FrameDecoder:
 
     @property
     def errors(self) -> int:
+        """Number of chunks dropped so far: CRC, COBS, short-frame and overflow errors together."""
         return self.crc_errors + self.cobs_errors + self.short_frames + self.overflows
 
-    # Feeds received bytes; returns the frames completed by them, in order.
     def feed(self, data: bytes) -> list[Frame]:
+        """Feeds received bytes; returns the frames completed by them, in order."""
         if not data:
             return []
         self._buf += data

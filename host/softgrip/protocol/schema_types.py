@@ -9,6 +9,7 @@ _CODES = {"u8": "B", "u16": "H", "u32": "I", "i16": "h", "i32": "i", "f32": "f"}
 
 @dataclass(frozen=True)
 class Field:
+    """One wire field: name, integer type, scale (SI units per count) and unit."""
     name: str
     type: str
     scale: float = 1.0
@@ -16,11 +17,13 @@ class Field:
 
     @property
     def code(self) -> str:
+        """The struct format character of the field's type."""
         return _CODES[self.type]
 
 
 @dataclass(frozen=True)
 class MessageSpec:
+    """One message of the schema: its id, fixed fields, per-channel fields and packing structs."""
     name: str
     id: int
     fields: tuple[Field, ...]
@@ -34,11 +37,13 @@ class MessageSpec:
         object.__setattr__(self, "per_channel", struct.Struct("<" + "".join(f.code for f in self.channel_fields)))
 
     def length(self, channels: int = 0) -> int:
+        """Payload length in bytes for the given number of channels."""
         return self.fixed.size + channels * self.per_channel.size
 
 
 @dataclass(frozen=True)
 class SettingSpec:
+    """One device setting of the schema: id, whether it is per channel, SI unit, default and range."""
     name: str
     id: int
     per_channel: bool

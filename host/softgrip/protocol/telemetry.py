@@ -36,39 +36,47 @@ class Telemetry:
 
     @property
     def channels(self) -> int:
+        """Number of channels in the frame."""
         return len(self.raw) // _NCH
 
     @property
     def pressure(self) -> np.ndarray:
+        """Measured pressure of each channel, Pa gauge."""
         return np.array(self.raw[0::_NCH], dtype=float) * _P
 
     @property
     def setpoint(self) -> np.ndarray:
+        """Pressure setpoint of each channel, Pa gauge."""
         return np.array(self.raw[1::_NCH], dtype=float) * _P
 
-    # Supply-valve duty (the frame's signed valve command where it is positive).
     @property
     def duty(self) -> np.ndarray:
+        """Supply-valve duty of each channel, 0..1 (the frame's signed valve command where it is positive)."""
         return np.maximum(np.array(self.raw[2::_NCH], dtype=float), 0.0) * _D
 
-    # Fraction of the PWM period each channel's 2/2 exhaust valve is commanded open (meaningful on a board with
-    # exhaust valves): minus the negative valve command, or 1 - duty in the open-loop modes.
     @property
     def exhaust_duty(self) -> np.ndarray:
+        """Fraction (0..1) of the PWM period each channel's 2/2 exhaust valve is commanded open (meaningful on a board
+        with exhaust valves): minus the negative valve command, or 1 - duty in the open-loop modes.
+        """
         cmd = np.array(self.raw[2::_NCH], dtype=float) * _D
         open_loop = np.isin(self.mode, _OPEN_LOOP)
         return np.where(open_loop, 1.0 - np.maximum(cmd, 0.0), np.maximum(-cmd, 0.0))
 
     @property
     def mode(self) -> np.ndarray:
+        """Control mode of each channel (softgrip.protocol.generated.Mode values)."""
         return np.array(self.raw[3::_NCH], dtype=np.int64) >> 5
 
     @property
     def channel_faults(self) -> np.ndarray:
+        """Fault bits of each channel (the low 5 bits of mode_fault)."""
         return np.array(self.raw[3::_NCH], dtype=np.int64) & 0x1F
 
-    # The numbers of one log row (see softgrip.logs.columns), in column order, without the gap column.
     def row(self) -> list:
+        """The numbers of one log row (see softgrip.logs.columns), in column order, without the gap column; SI units (s,
+        Pa gauge, duty 0..1).
+        """
         r = self.raw
         out = [self.time, self.counter]
         for i in range(0, len(r), _NCH):

@@ -28,6 +28,9 @@ PER_CHANNEL_GLOBAL = {"sensor": ("vcc", "v_min", "v_max_margin", "supply_sensor"
 
 @dataclass
 class PumpConfig:
+    """The DC diaphragm pump: free flow (m^3/s ANR), dead-head pressure (Pa gauge), supply-node volume (m^3), voltage
+    (V), spin-up lag (s).
+    """
     free_flow: float = 3.0e-3 / 60.0   # m^3/s (ANR) at zero back pressure, 3 L/min [estimate: DC mini diaphragm pump]
     max_pressure: float = 600e3        # Pa gauge, dead-head pressure [estimate; the firmware's supply_off is 550 kPa]
     supply_volume: float = 20e-6       # m^3, supply node: pump head (or regulator outlet) + manifold + tubing to the valves [estimate]
@@ -40,6 +43,9 @@ class PumpConfig:
 class SupplyConfig:
     # "pump": the DC pump of [pump] feeds the supply node; "regulated": a pressure regulator on a shop line or
     # a compressor (an SMC ITV-type electro-pneumatic regulator or a manual one) holds it, the pump command unused.
+    """What feeds the supply node: the pump, or a regulator with set pressure (Pa gauge), flow limit (m^3/s ANR), droop
+    (Pa per m^3/s ANR) and lag (s).
+    """
     kind: str = "pump"
     set_pressure: float = 600e3        # Pa gauge, the regulator's set pressure [estimate: 0.6 MPa shop line]
     flow_limit: float = 0.0            # m^3/s (ANR), most flow the regulator delivers or relieves (0 = unlimited)
@@ -50,6 +56,9 @@ class SupplyConfig:
 
 @dataclass
 class ValveConfig:
+    """The supply valve of each channel: kind, ISO 6358 conductances (m^3/(s Pa)) and critical ratios, response delays
+    (s).
+    """
     kind: str = "3/2"                  # "3/2" (vents when off; SMC VQ110U) or "2/2" (closed when off; exhaust valve vents)
     conductance: float = 0.18e-3 / 1e5  # m^3/(s Pa), C for P->A: 0.18 dm^3/(s bar) [estimate for the VQ100 class]
     critical_ratio: float = 0.20       # b for P->A [estimate]
@@ -61,6 +70,7 @@ class ValveConfig:
 
 @dataclass
 class ExhaustValveConfig:
+    """The optional 2/2 exhaust valve of each channel: conductance (m^3/(s Pa)), critical ratio, delays (s)."""
     conductance: float = 0.18e-3 / 1e5  # optional 2/2 exhaust valve (rigs with 2/2 pairs) [estimate]
     critical_ratio: float = 0.20
     delay_on: float = 3.5e-3
@@ -69,17 +79,21 @@ class ExhaustValveConfig:
 
 @dataclass
 class TubeConfig:
+    """The tube from valve to finger: length (m), inner diameter (m), Darcy friction factor."""
     length: float = 0.5                # m, valve to finger [estimate]
     inner_diameter: float = 2.5e-3     # m, 4 mm OD polyurethane tube [estimate]
     friction_factor: float = 0.03      # Darcy friction factor for the tube's effective area [estimate]
 
     @property
     def volume(self) -> float:
+        """Inner volume of the tube, m^3."""
         return math.pi / 4.0 * self.inner_diameter ** 2 * self.length
 
-    # Sonic conductance (m^3/(s Pa)) of the tube: effective area A / sqrt(1 + f L / D), S[mm^2] = 5 C[dm^3/(s bar)].
     @property
     def conductance(self) -> float:
+        """Sonic conductance (m^3/(s Pa)) of the tube: effective area A / sqrt(1 + f L / D), S[mm^2] = 5 C[dm^3/(s
+        bar)].
+        """
         area = math.pi / 4.0 * self.inner_diameter ** 2
         s_eff = area / math.sqrt(1.0 + self.friction_factor * self.length / self.inner_diameter)
         return (s_eff * 1e6 / 5.0) * 1e-3 / 1e5
@@ -90,6 +104,7 @@ class ChamberConfig:
     # "barotropic": p = p_atm (rho/rho_atm)^k; "energy": the chamber gas's energy equation (inflow enthalpy at
     # the wall temperature, outflow at the gas's, p dV work, heat transfer to the walls); it tends to the
     # barotropic law with k = 1 as wall_heat_transfer grows and to adiabatic (k = 1.4) for a closed chamber at 0.
+    """The finger's air chamber: gas law, heat transfer (W/K), dead volume (m^3), compliance (m^3/Pa) and leaks."""
     law: str = "barotropic"
     wall_heat_transfer: float = 0.15   # W/K, energy law: h A of the airbags and tube [estimate: h ~ 20 W/(m^2 K)
                                        # over ~7e-3 m^2 -> thermal time constant ~40 ms at rest]
@@ -108,6 +123,9 @@ class ChamberConfig:
 
 @dataclass
 class SensorConfig:
+    """The ratiometric pressure sensor: supply (V), offset and gain (fraction of Vs, per Pa gauge), noise (V rms), lag
+    (s), rails (V).
+    """
     vcc: float = 5.0                   # V, sensor supply [datasheet MPX5700GP: 5.0 V typ]
     offset: float = 0.04               # fraction of Vs at 0 kPa [datasheet MPX5700GP transfer function]
     gain: float = 0.0012858e-3         # fraction of Vs per Pa [datasheet: 0.0012858 per kPa]
@@ -120,6 +138,9 @@ class SensorConfig:
 
 @dataclass
 class MechanicsConfig:
+    """The finger's mechanics: silicone density (kg/m^3), damping ratio, calibration factors, angle table range (Pa
+    gauge).
+    """
     density: float = 1100.0            # kg/m^3 silicone rubber [estimate]
     damping_ratio: float = 0.5         # first bending mode [estimate]
     k_section: float = Calibration.k_section     # fitted on seed Tables 1, 2, 4, 5
@@ -130,11 +151,13 @@ class MechanicsConfig:
 
     @property
     def calibration(self) -> Calibration:
+        """The calibration factors as a Calibration (k_contact at its default)."""
         return Calibration(self.k_section, self.k_wall, self.k_membrane, self.k_face)
 
 
 @dataclass
 class PlantConfig:
+    """Every plant parameter of a rig, SI units (Pa, s, m, kg, K); per-channel sections may hold lists."""
     channels: int = 4                  # one finger per channel [paper: four-channel rig]
     p_atm: float = P_ATM
     temperature: float = 293.15        # K
@@ -152,10 +175,11 @@ class PlantConfig:
     sensor: SensorConfig = field(default_factory=SensorConfig)
 
     def law(self):
+        """The silicone's hyperelastic law (softgrip.material.laws) built from the material table."""
         return law_from_dict(self.material)
 
-    # Checks the values a user can get wrong; raises ValueError with one line.
     def validate(self) -> "PlantConfig":
+        """Checks the values a user can get wrong; raises ValueError with one line; returns self."""
         if not 1 <= int(self.channels) <= 8:
             raise ValueError(f"channels must be 1..8, got {self.channels}")
         if self.valve.kind not in ("3/2", "2/2"):
@@ -199,8 +223,8 @@ class PlantConfig:
                 if len(v) != int(self.channels):
                     raise ValueError(f"{sec.name}.{f.name} has {len(v)} values for {self.channels} channels")
 
-    # The config as channel c (0-based) sees it: every per-channel list replaced by its c-th value.
     def for_channel(self, c: int) -> "PlantConfig":
+        """The config as channel c (0-based) sees it: every per-channel list replaced by its c-th value."""
         out = copy.deepcopy(self)
         for name in PER_CHANNEL_SECTIONS:
             sec = getattr(out, name)
@@ -211,18 +235,22 @@ class PlantConfig:
         return out
 
     def to_dict(self) -> dict:
+        """The config as a nested dict of plain values (SI units)."""
         return _to_plain(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "PlantConfig":
+        """A validated config from a nested dict (SI units); unknown keys or wrong types raise ValueError."""
         return _from_plain(cls, d, "").validate()
 
     @classmethod
     def load(cls, path) -> "PlantConfig":
+        """A validated config read from a TOML file (SI units)."""
         with open(path, "rb") as f:
             return cls.from_dict(tomllib.load(f))
 
     def dump(self, path) -> None:
+        """Writes the config to a TOML file (SI units)."""
         Path(path).write_text(dumps_toml(self.to_dict()))
 
 
@@ -266,8 +294,8 @@ PLAUSIBLE = {
 }
 
 
-# One line per value of cfg outside PLAUSIBLE (each value of a per-channel list is checked).
 def implausible(cfg: "PlantConfig") -> list[str]:
+    """One line per value of cfg outside PLAUSIBLE (each value of a per-channel list is checked)."""
     out = []
     for key, (lo, hi, unit) in PLAUSIBLE.items():
         obj = cfg
@@ -338,8 +366,9 @@ def _plain_value(where, name, current, value):
     return value
 
 
-# Minimal TOML writer for nested dicts of numbers, strings, bools and lists.
 def dumps_toml(d: dict, prefix: str = "") -> str:
+    """Minimal TOML writer for nested dicts of numbers, strings, bools and lists; prefix is the enclosing table's name.
+    """
     lines, tables = [], []
     for k, v in d.items():
         if isinstance(v, dict):

@@ -21,6 +21,7 @@ MM = 1e-3
 
 @dataclass(frozen=True)
 class FingerGeometry:
+    """Dimensions of the multi-airbag finger, m (see the module docstring for the layout)."""
     width: float = 20 * MM          # W
     airbag_length: float = 14 * MM  # b (across the finger)
     airbag_width: float = 3 * MM    # a (along the finger)
@@ -36,34 +37,40 @@ class FingerGeometry:
 
     @property
     def sidewall(self) -> float:
+        """Sidewall thickness d = (W - b) / 2, m."""
         return (self.width - self.airbag_length) / 2.0
 
     @property
     def wall(self) -> float:
+        """Wall thickness between an airbag and a groove, (x - a - g) / 2, m."""
         return (self.pitch - self.airbag_width - self.groove_width) / 2.0
 
     @property
     def top(self) -> float:
+        """Height of the top face above the airbags, height - bottom - H, m."""
         return self.height - self.bottom - self.airbag_depth
 
     @property
     def passage_side(self) -> float:
+        """Side of the square air passage, m."""
         return float(np.sqrt(self.passage_area))
 
     @property
     def length(self) -> float:
+        """Finger length L = 2 end + (n - 1) x + a, m."""
         return 2.0 * self.end_length + (self.n_airbags - 1) * self.pitch + self.airbag_width
 
     @property
     def airbag_volume(self) -> float:
+        """Volume of one airbag, b a H, m^3."""
         return self.airbag_length * self.airbag_width * self.airbag_depth
 
-    # Positions (m from the fixed end) of the airbag centres.
     def airbag_positions(self) -> np.ndarray:
+        """Positions (m from the fixed end) of the airbag centres."""
         return self.end_length + self.airbag_width / 2.0 + self.pitch * np.arange(self.n_airbags)
 
-    # Raises ValueError when the dimensions cannot be built (negative walls, no top face...).
     def check(self) -> "FingerGeometry":
+        """Returns self; raises ValueError when the dimensions cannot be built (negative walls, no top face...)."""
         problems = []
         for f in fields(self):
             if getattr(self, f.name) <= 0:
@@ -84,22 +91,26 @@ class FingerGeometry:
         return self
 
     def as_dict(self) -> dict:
+        """The dimensions as a dict of field name to value (m, the airbag count as an int)."""
         return asdict(self)
 
     def with_(self, **changes) -> "FingerGeometry":
+        """A copy with the given fields replaced (lengths in m)."""
         return replace(self, **changes)
 
 
-# The simulation baseline of seed section 2.1: L 150, W 16, height 12, n 13, b 10, a 3, H 10, x 10,
-# groove 2 mm wide; the ends follow from L = 2 end + (n - 1) x + a: end = 13.5 mm. The seed does not give the
-# vertical split of the 2 mm left by height - H; we take a 1 mm strain-limiting layer and a 1 mm top face.
 def initial_design() -> FingerGeometry:
+    """The simulation baseline of seed section 2.1: L 150, W 16, height 12, n 13, b 10, a 3, H 10, x 10, groove 2 mm
+    wide; the ends follow from L = 2 end + (n - 1) x + a: end = 13.5 mm. The seed does not give the vertical split of
+    the 2 mm left by height - H; this takes a 1 mm strain-limiting layer and a 1 mm top face.
+    """
     return FingerGeometry(width=16 * MM, airbag_length=10 * MM, airbag_width=3 * MM, airbag_depth=10 * MM,
                           n_airbags=13, pitch=10 * MM, height=12 * MM, bottom=1 * MM, groove_width=2 * MM,
                           end_length=13.5 * MM)
 
 
-# The final design of seed section 2.3: 8 airbags, L 115, W 20, b 14, a 3, H 10, x 12, height 14,
-# 2 mm end faces, groove 3 mm wide, ends 14 mm.
 def final_design() -> FingerGeometry:
+    """The final design of seed section 2.3: 8 airbags, L 115, W 20, b 14, a 3, H 10, x 12, height 14, 2 mm end faces,
+    groove 3 mm wide, ends 14 mm.
+    """
     return FingerGeometry()

@@ -30,6 +30,7 @@ _ZQ, _WQ = np.polynomial.legendre.leggauss(12)
 
 @dataclass(frozen=True)
 class Calibration:
+    """The five fitted, dimensionless calibration factors of the reduced-order mechanics."""
     k_section: float = 3.1755   # fitted: effective gauge-length factor of the section bending
     k_wall: float = 0.57939    # fitted: share of the wall bulge that opens the wedge
     k_membrane: float = 10.268  # fitted: membrane stiffening factor of the bulging walls
@@ -40,8 +41,8 @@ class Calibration:
 DEFAULT_CALIBRATION = Calibration()
 
 
-# Geometry fields as broadcastable float arrays (one design or many).
 def geometry_arrays(geoms) -> dict:
+    """Geometry fields (m, m^2, the airbag count as a float) as broadcastable float arrays, for one design or many."""
     if isinstance(geoms, FingerGeometry):
         geoms = [geoms]
     names = ["width", "airbag_length", "airbag_width", "airbag_depth", "n_airbags", "pitch", "height",
@@ -68,14 +69,14 @@ def _integrate(f, z0, z1):
     return (f(z) * _WQ).sum(-1) * half
 
 
-# Drive moment per airbag, M = p (b H - A_passage) e, and its lever e (m).
 def drive_moment(g: dict, p):
+    """Drive moment per airbag (N m) at gauge pressure p (Pa), M = p (b H - A_passage) e, and its lever e (m)."""
     e = g["airbag_depth"] / 2.0 + g["bottom"] / 2.0
     return p * (g["airbag_length"] * g["airbag_depth"] - g["passage_area"]) * e, e
 
 
-# Resisting moment of one airbag section at wedge opening theta_s (rad), hyperelastic.
 def section_moment(g: dict, theta_s, law, k_face=1.0):
+    """Resisting moment (N m) of one airbag section at wedge opening theta_s (rad), hyperelastic."""
     b, a, H, W = g["airbag_length"], g["airbag_width"], g["airbag_depth"], g["width"]
     ts, h = g["bottom"], g["height"]
     d = (W - b) / 2.0
@@ -91,8 +92,8 @@ def section_moment(g: dict, theta_s, law, k_face=1.0):
     return 2.0 * d * side + W * (k_face * top + base)
 
 
-# Section rotation per airbag (rad) that balances moment M (N m), by bisection.
 def section_rotation(g: dict, moment, law, k_face=1.0, theta_max=3.0):
+    """Section rotation per airbag (rad) that balances moment M (N m), by bisection up to theta_max (rad)."""
     moment = np.asarray(moment, dtype=float)
     zero = np.zeros(np.broadcast(moment, g["width"]).shape)
     sign = np.sign(moment)
@@ -101,8 +102,8 @@ def section_rotation(g: dict, moment, law, k_face=1.0, theta_max=3.0):
     return sign * theta
 
 
-# Mean bulge (m) of an airbag end wall under pressure p (two-way plate, edge restraint, membrane).
 def wall_bulge(g: dict, p, law, k_membrane=DEFAULT_CALIBRATION.k_membrane):
+    """Mean bulge (m) of an airbag end wall under pressure p (Pa gauge): two-way plate, edge restraint, membrane."""
     b, a, H = g["airbag_length"], g["airbag_width"], g["airbag_depth"]
     d = (g["width"] - b) / 2.0
     dw = (g["pitch"] - a - g["groove_width"]) / 2.0
@@ -129,8 +130,8 @@ def wall_bulge(g: dict, p, law, k_membrane=DEFAULT_CALIBRATION.k_membrane):
     return _bisect(residual, np.zeros(shape), np.zeros(shape) + span)
 
 
-# Quasi-static bending angle (rad) of the finger(s) at gauge pressure p (Pa); broadcasts designs x pressures.
 def bending_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    """Quasi-static bending angle (rad) of the finger(s) at gauge pressure p (Pa); broadcasts designs x pressures."""
     p = np.asarray(p, dtype=float)
     moment, e = drive_moment(g, p)
     theta_s = section_rotation(g, moment, law, cal.k_face)
@@ -138,31 +139,36 @@ def bending_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
     return g["n_airbags"] * (cal.k_section * theta_s + cal.k_wall * theta_w)
 
 
-# Wedge opening (rad) of the two bulging end walls: same volume, 2 w b H = b H e theta.
 def wall_rotation(g: dict, p, law, k_membrane, e):
+    """Wedge opening (rad) of the two bulging end walls at pressure p (Pa gauge) with lever e (m): same volume, 2 w b H
+    = b H e theta.
+    """
     return 2.0 * wall_bulge(g, p, law, k_membrane) / e
 
 
-# Smallest gap (m) between the facing walls of a groove at pressure p: the groove width, opened by the
-# bending (the two walls turn about the groove bottom by the angle per airbag, at the airbag's mid-depth)
-# and closed by both walls' peak bulge (k_contact scales the plate model's peak; fitted on the FE).
 def groove_gap(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    """Smallest gap (m) between the facing walls of a groove at gauge pressure p (Pa): the groove width, opened by the
+    bending (the two walls turn about the groove bottom by the angle per airbag, at the airbag's mid-depth) and
+    closed by both walls' peak bulge (k_contact scales the plate model's peak; fitted on the FE).
+    """
     theta = bending_angle(g, p, law, cal) / g["n_airbags"]
     lever = np.maximum(g["bottom"] + g["airbag_depth"] / 2.0 - (g["height"] - g["groove_depth"]), 0.0)
     peak = 1.5 * wall_bulge(g, p, law, cal.k_membrane)
     return g["groove_width"] + theta * lever - 2.0 * cal.k_contact * peak
 
 
-# Angle (rad) at which the curling tip reaches the base: a uniform curl closes when the finger's height
-# spans the rest of the turn, theta = 2 pi / (1 + height / L).
 def tip_contact_angle(g: dict):
+    """Angle (rad) at which the curling tip reaches the base: a uniform curl closes when the finger's height spans the
+    rest of the turn, theta = 2 pi / (1 + height / L).
+    """
     length = 2.0 * g["end_length"] + (g["n_airbags"] - 1.0) * g["pitch"] + g["airbag_width"]
     return 2.0 * np.pi / (1.0 + g["height"] / length)
 
 
-# Gauge pressure (Pa) of the first self-contact (groove walls touching or the tip on the base), searched
-# up to p_max; inf where none below p_max. Vectorised over designs.
 def contact_pressure(g: dict, law, cal: Calibration = DEFAULT_CALIBRATION, p_max: float = 1e6):
+    """Gauge pressure (Pa) of the first self-contact (groove walls touching or the tip on the base), searched up to
+    p_max (Pa); inf where none below p_max. Vectorised over designs.
+    """
     tip = tip_contact_angle(g)
     shape = np.shape(g["width"])
 
@@ -175,9 +181,10 @@ def contact_pressure(g: dict, law, cal: Calibration = DEFAULT_CALIBRATION, p_max
     return np.where(none, np.inf, pc)
 
 
-# Bending angle (rad) bounded by self-contact: beyond the contact pressure the finger holds the angle it
-# had there. Returns (angle, bounded) with bounded True where the bound applies.
 def bounded_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    """Bending angle (rad) at gauge pressure p (Pa), bounded by self-contact: beyond the contact pressure the finger
+    holds the angle it had there. Returns (angle, bounded) with bounded True where the bound applies.
+    """
     p = np.asarray(p, dtype=float)
     pc = contact_pressure(g, law, cal)
     bounded = p > pc
@@ -185,21 +192,23 @@ def bounded_angle(g: dict, p, law, cal: Calibration = DEFAULT_CALIBRATION):
     return angle, bounded
 
 
-# Angle (rad) of one FingerGeometry at pressures p, held at the self-contact angle past contact.
 def angle_of(geom: FingerGeometry, p, law, cal: Calibration = DEFAULT_CALIBRATION):
+    """Angle (rad) of one FingerGeometry at gauge pressures p (Pa), held at the self-contact angle past contact."""
     g = {k: v[0] for k, v in geometry_arrays(geom).items()}
     return bounded_angle(g, p, law, cal)[0]
 
 
-# Chamber volume gain per radian of finger bending (m^3/rad): a wedge opening of the n airbags (virtual work).
 def volume_per_radian(geom: FingerGeometry) -> float:
+    """Chamber volume gain per radian of finger bending (m^3/rad): a wedge opening of the n airbags (virtual work)."""
     g = {k: v[0] for k, v in geometry_arrays(geom).items()}
     _, e = drive_moment(g, 1.0)
     return float((geom.airbag_length * geom.airbag_depth - geom.passage_area) * e)
 
 
-# Tip blocked force (N) at pressure p with the finger held straight by a support at distance s from the base.
 def blocked_force(geom: FingerGeometry, p: float, law, cal: Calibration = DEFAULT_CALIBRATION, at=None) -> float:
+    """Blocked force (N) at gauge pressure p (Pa) with the finger held straight by a support at distance `at` (m) from
+    the base (the tip when None).
+    """
     g = {k: v[0] for k, v in geometry_arrays(geom).items()}
     s = geom.length if at is None else float(at)
     lever = np.clip(s - geom.airbag_positions(), 0.0, None)
@@ -222,9 +231,11 @@ def blocked_force(geom: FingerGeometry, p: float, law, cal: Calibration = DEFAUL
     return 0.5 * (lo + hi)
 
 
-# Small-signal bending stiffness EI (N m^2) of an equivalent uniform beam of the finger's length.
 def equivalent_bending_stiffness(geom: FingerGeometry, law, cal: Calibration = DEFAULT_CALIBRATION,
                                  p_ref: float = 2000.0) -> float:
+    """Small-signal bending stiffness EI (N m^2) of an equivalent uniform beam of the finger's length, taken at gauge
+    pressure p_ref (Pa).
+    """
     g = {k: v[0] for k, v in geometry_arrays(geom).items()}
     moment, _ = drive_moment(g, p_ref)
     theta = float(angle_of(geom, p_ref, law, cal))

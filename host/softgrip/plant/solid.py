@@ -17,24 +17,29 @@ from .geometry import FingerGeometry
 
 @dataclass(frozen=True)
 class Box:
+    """An axis-aligned box given by its lower and upper corners (x, y, z), m."""
     lo: tuple  # (x, y, z) of the lower corner, m
     hi: tuple  # (x, y, z) of the upper corner, m
 
     @property
     def size(self) -> np.ndarray:
+        """Edge lengths (x, y, z), m."""
         return np.subtract(self.hi, self.lo)
 
     @property
     def volume(self) -> float:
+        """Volume, m^3."""
         return float(np.prod(self.size))
 
     @property
     def centre(self) -> np.ndarray:
+        """Centre point (x, y, z), m."""
         return 0.5 * (np.add(self.lo, self.hi))
 
 
 @dataclass(frozen=True)
 class FingerSolid:
+    """The finger as boxes: the outer block, the airbag and passage cavities and the grooves (m)."""
     geometry: FingerGeometry
     outer: Box            # the whole block before any cut
     airbags: tuple        # Box per airbag, fixed end first
@@ -43,25 +48,28 @@ class FingerSolid:
 
     @property
     def cavities(self) -> tuple:
+        """The air cavities: airbags, then passage segments."""
         return self.airbags + self.passage
 
     @property
     def cavity_volume(self) -> float:
+        """Total air volume of the airbags and passage, m^3."""
         return sum(b.volume for b in self.cavities)
 
     @property
     def silicone_volume(self) -> float:
+        """Silicone volume: the outer block less cavities and grooves, m^3."""
         return self.outer.volume - self.cavity_volume - sum(b.volume for b in self.grooves)
 
-    # Grid lines (sorted unique coordinates) along axis 0, 1 or 2 where some box face lies.
     def planes(self, axis: int) -> np.ndarray:
+        """Grid lines (sorted unique coordinates, m) along axis 0, 1 or 2 where some box face lies."""
         coords = [self.outer.lo[axis], self.outer.hi[axis]]
         for b in self.cavities + self.grooves:
             coords += [b.lo[axis], b.hi[axis]]
         return np.unique(np.round(np.array(coords), 12))
 
-    # True where the points (N, 3) lie in the silicone (on a face counts as inside).
     def contains(self, points) -> np.ndarray:
+        """True where the points (N, 3), m, lie in the silicone (on a face counts as inside)."""
         p = np.atleast_2d(np.asarray(points, dtype=float))
         inside = _in_box(p, self.outer, closed=True)
         for b in self.cavities + self.grooves:
@@ -76,8 +84,8 @@ def _in_box(p, box: Box, closed: bool) -> np.ndarray:
     return np.all((p > lo + 1e-12) & (p < hi - 1e-12), axis=1)
 
 
-# The solid of a (checked) geometry.
 def finger_solid(geom: FingerGeometry) -> FingerSolid:
+    """The solid of a geometry, checked first (FingerGeometry.check)."""
     g = geom.check()
     half_w, half_b, s = g.width / 2.0, g.airbag_length / 2.0, g.passage_side
     z0, z1 = g.bottom, g.bottom + g.airbag_depth

@@ -21,13 +21,13 @@ _DP = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
 _U8 = ctypes.c_void_p
 
 
-# Compiles kernel.c (once per source version) and returns the shared-library path, or None without a compiler.
 def build() -> Path | None:
+    """Compiles kernel.c (once per source version) and returns the shared-library path, or None without a compiler."""
     return build_shared("softgrip_plant", SOURCE, (HEADER,), (SOURCE.parent,))
 
 
-# The loaded kernel library (ctypes.CDLL) or None when the Python reference must be used.
 def load():
+    """The loaded kernel library (ctypes.CDLL) or None when the Python reference must be used."""
     global _LIB, _TRIED
     if _TRIED:
         return _LIB

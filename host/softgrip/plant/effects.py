@@ -21,23 +21,26 @@ import dataclasses
 from dataclasses import dataclass, field
 
 
-# A parameter override as an effect: set config path (e.g. "tube.length") to value on some channels.
 @dataclass
 class Override:
+    """A parameter override as an effect: set config path (e.g. "tube.length") to value (SI units) on some channels."""
     path: str
     value: object
     channels: tuple = ()          # 1-based channel numbers; empty = all
     name: str = field(default="override")
 
     def configure(self, plant, channel_configs):
+        """Sets the override on the per-channel config copies of the channels it names (all when empty)."""
         for i, cfg in enumerate(channel_configs, start=1):
             if self.channels and i not in self.channels:
                 continue
             set_path(cfg, self.path, self.value)
 
 
-# Sets a dotted attribute path on a PlantConfig ("valve.conductance", "finger.width", "material.c10").
 def set_path(cfg, path: str, value) -> None:
+    """Sets a dotted attribute path on a PlantConfig ("valve.conductance", "finger.width", "material.c10") to value, SI
+    units.
+    """
     parts = path.split(".")
     obj = cfg
     for part in parts[:-1]:

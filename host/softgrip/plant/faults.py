@@ -27,12 +27,13 @@ _PARAMS = {"sensor_open": set(), "sensor_short": {"to"}, "leak": {"conductance"}
 
 @dataclass
 class Fault:
+    """One built-in fault (see the module docstring): its name, the 0-based channels it applies to, its parameters."""
     name: str
     channels: tuple          # 0-based channel indices it applies to
     params: dict = field(default_factory=dict)
 
-    # Per-channel config edits (leak, blocked tube).
     def configure(self, plant, channel_configs):
+        """Per-channel config edits (leak, blocked tube, stuck valve) and the shared pump and sensor-supply factors."""
         for c in self.channels:
             cfg = channel_configs[c]
             if self.name == "leak":
@@ -50,8 +51,8 @@ class Fault:
             plant._vcc_factor = vcc / plant.config.sensor.vcc
             plant._pump_factor *= float(self.params.get("pump", vcc / plant.config.sensor.vcc))
 
-    # Sensor faults act on the output.
     def output(self, plant, out):
+        """Sensor faults act on the output: an open sensor reads noise near 0 V, a shorted one its rail (V)."""
         if self.name == "sensor_open":
             for c in self.channels:
                 out.sensor_volts[c] = abs(plant._rng.normal(0.0, max(plant.config.sensor.noise, 1e-4)))
@@ -62,8 +63,10 @@ class Fault:
         return out
 
 
-# Builds a Fault from inject_fault's arguments; raises ValueError for unknown names, channels or parameters.
 def make_fault(name: str, channel, n_channels: int, params: dict) -> Fault:
+    """Builds a Fault from inject_fault's arguments (channel 1-based, None = all); raises ValueError for unknown names,
+    channels or parameters.
+    """
     if name not in FAULT_NAMES:
         raise ValueError(f"unknown fault {name!r}; choose one of {', '.join(FAULT_NAMES)}")
     unknown = set(params) - _PARAMS[name]

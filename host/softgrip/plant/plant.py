@@ -25,6 +25,9 @@ _POOL_ROWS = 1024
 
 @dataclass
 class PlantOutput:
+    """What the plant shows at one instant: sensor outputs (V), true pressures (Pa gauge), angles (rad), supply (V, Pa
+    gauge), sensor supply (V), time (s).
+    """
     sensor_volts: np.ndarray     # (n_ch,) V, sensor outputs
     pressure: np.ndarray         # (n_ch,) Pa gauge, true chamber pressure
     angle: np.ndarray            # (n_ch,) rad, bending angle
@@ -34,16 +37,17 @@ class PlantOutput:
     time: float = 0.0            # s since the plant was built
 
 
-# Quasi-static angle table (rad) at TABLE_N pressures 0..table_pressure for one channel config, held at the
-# self-contact angle above the pressure where the finger first touches itself.
 def angle_table(cfg: PlantConfig) -> np.ndarray:
+    """Quasi-static angle table (rad) at TABLE_N pressures 0..table_pressure (Pa gauge) for one channel config, held at
+    the self-contact angle above the pressure where the finger first touches itself.
+    """
     p = np.linspace(0.0, cfg.mechanics.table_pressure, L.TABLE_N)
     g = {k: v[0] for k, v in geometry_arrays(cfg.finger).items()}
     return np.asarray(bounded_angle(g, p, cfg.law(), cfg.mechanics.calibration)[0], dtype=float)
 
 
-# First bending-mode angular frequency (rad/s) of the finger as a uniform cantilever.
 def natural_frequency(cfg: PlantConfig) -> float:
+    """First bending-mode angular frequency (rad/s) of the finger as a uniform cantilever."""
     f = cfg.finger
     ei = equivalent_bending_stiffness(f, cfg.law(), cfg.mechanics.calibration)
     solid = f.width * f.height * f.length - f.n_airbags * f.airbag_volume   # grooves ignored: a small over-estimate of mass
@@ -52,6 +56,9 @@ def natural_frequency(cfg: PlantConfig) -> float:
 
 
 class Plant:
+    """The simulated rig: per-channel valves, tubes, fingers and sensors on one supply, stepped by the C kernel or the
+    Python reference.
+    """
     def __init__(self, config: PlantConfig | None = None, kernel: str = "auto"):
         self.config = (config or PlantConfig()).validate()
         self.n = int(self.config.channels)
@@ -66,8 +73,8 @@ class Plant:
         self.rebuild()
         self.reset()
 
-    # Kernel parameters from the config, faults and effects (call after changing any of them).
     def rebuild(self) -> None:
+        """Recomputes the kernel parameters from the config, faults and effects (call after changing any of them)."""
         cfg = self.config
         chans = [cfg.for_channel(c) for c in range(self.n)]
         self._tube_factor = np.ones(self.n)
@@ -148,9 +155,10 @@ class Plant:
         if hasattr(self, "S"):
             self._cache_pointers()
 
-    # Back to rest: atmospheric chambers at the wall temperature, fingers straight, valves de-energised, the
-    # pump stopped and its supply at atmosphere, or a regulated supply already at its set pressure.
     def reset(self) -> None:
+        """Back to rest: atmospheric chambers at the wall temperature, fingers straight, valves de-energised, the pump
+        stopped and its supply at atmosphere, or a regulated supply already at its set pressure.
+        """
         gp = self.GP
         rho_a = gp[L.G_RHO_A]
         self.S = np.zeros((self.n, L.NS))
@@ -165,28 +173,32 @@ class Plant:
 
     @property
     def time(self) -> float:
+        """Simulated time since the plant was built, s."""
         return float(self.GS[L.GS_T])
 
     @property
     def state(self) -> dict:
+        """The kernel state arrays: per-channel rows and the global row (layout in softgrip.plant.layout)."""
         return {"channels": self.S, "global": self.GS}
 
-    # Air mass (kg) now in the supply and the channels.
     def air_mass(self) -> float:
+        """Air mass (kg) now in the supply and the channels."""
         return float(self.GS[L.GS_MS] + self.S[:, L.S_M].sum())
 
     def supply_pressure(self) -> float:
+        """Supply-node pressure now, Pa gauge (from its air mass by the global polytropic law)."""
         return float(self.GP[L.G_PATM] * (self.GS[L.GS_MS] / (self.GP[L.G_VS] * self.GP[L.G_RHO_A])) ** self.GP[L.G_K]
                      - self.GP[L.G_PATM])
 
-    # Advances the plant by dt (s) with the valve/pump commands held constant; returns the outputs.
     def step(self, dt: float, valves, pump: float, exhaust=None) -> PlantOutput:
+        """Advances the plant by dt (s) with the valve/pump commands held constant; returns the outputs."""
         self.hold(dt, valves, pump, exhaust)
         return self.read()
 
-    # Advances the plant by dt (s) with the commands held, without reading the sensors: step() is hold() then
-    # read(). valves, exhaust: one bool per channel (exhaust None: no exhaust valves); pump 0..1.
     def hold(self, dt: float, valves, pump: float, exhaust=None) -> None:
+        """Advances the plant by dt (s) with the commands held, without reading the sensors: step() is hold() then
+        read(). valves, exhaust: one bool per channel (exhaust None: no exhaust valves); pump duty 0..1.
+        """
         if self._effects_key != self._effects_now():
             self._index_effects()
         if not self._commanders and self._lib is not None:
@@ -209,9 +221,11 @@ class Plant:
         for e in self._observers:
             e.state(self, dt)
 
-    # hold() with the commands as bit masks (bit c = channel c; exhaust_bits None: no exhaust valves): the lockstep
-    # driver's per-edge call, one C call with plain numbers when no effect alters the commands.
     def hold_bits(self, dt: float, valve_bits: int, pump: float, exhaust_bits: int | None = None) -> None:
+        """hold() over dt (s) with the commands as bit masks (bit c = channel c; exhaust_bits None: no exhaust valves)
+        and pump duty 0..1: the lockstep driver's per-edge call, one C call with plain numbers when no effect alters
+        the commands.
+        """
         if self._effects_key != self._effects_now():
             self._index_effects()
         if self._commanders or self._lib is None:
@@ -248,8 +262,8 @@ class Plant:
                 raise ValueError("plant arrays must stay C-contiguous float64 of their layout's size")
         self._ptrs = tuple(a.ctypes.data for a in self._ptr_arrays)
 
-    # The sensor outputs now (draws fresh sensor noise).
     def read(self) -> PlantOutput:
+        """The sensor outputs now (draws fresh sensor noise)."""
         if self._effects_key != self._effects_now():
             self._index_effects()
         if self._lib is None:
@@ -301,10 +315,12 @@ class Plant:
             out = e.output(self, out)
         return out
 
-    # Replays logged inputs: t (N,) times of each command row, valves (N, n_ch), pump (N,), exhaust (N, n_ch).
-    # Row i is held from t[i] to t[i+1] (the last row for the median step). Returns arrays of the outputs
-    # at the end of each row's interval: time, sensor_volts, pressure, angle, supply_pressure, supply_volts.
     def replay(self, t, valves, pump, exhaust=None) -> dict:
+        """Replays logged inputs: t (N,) times (s) of each command row, valves (N, n_ch), pump (N,) duty 0..1, exhaust
+        (N, n_ch). Row i is held from t[i] to t[i+1] (the last row for the median step). Returns arrays of the
+        outputs at the end of each row's interval: time (s), sensor_volts (V), pressure (Pa gauge), angle (rad),
+        supply_pressure (Pa gauge), supply_volts (V), vcc (V).
+        """
         t = np.asarray(t, dtype=float)
         n_steps = len(t)
         valves = np.ascontiguousarray(np.asarray(valves, dtype=bool).reshape(n_steps, self.n), dtype=np.uint8)
@@ -349,24 +365,28 @@ class Plant:
                     volts[i], supply_volts[i] = o.sensor_volts, o.supply_volts
         return res
 
-    # Injects a named fault (see faults.py); channel is 1-based, None = all channels.
     def inject_fault(self, name: str, channel=None, **params) -> None:
+        """Injects a named fault (see softgrip.plant.faults); channel is 1-based, None = all channels."""
         self._faults.append(make_fault(name, channel, self.n, params))
         self.rebuild()
 
     def clear_faults(self) -> None:
+        """Removes every injected fault."""
         self._faults = []
         self.rebuild()
 
     @property
     def faults(self) -> list:
+        """A copy of the list of injected faults."""
         return list(self._faults)
 
     def add_effect(self, effect) -> None:
+        """Adds an effect (an object with command, state, output or configure hooks) and rebuilds."""
         self.effects.append(effect)
         self.rebuild()
 
     def remove_effect(self, effect) -> None:
+        """Removes an effect added by add_effect and rebuilds."""
         self.effects.remove(effect)
         self.rebuild()
 

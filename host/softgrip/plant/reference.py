@@ -13,8 +13,10 @@ from .layout import (B_EXH, B_LEAK, B_SUP, B_VENT, C_EXH, C_LEAK, C_SUP, C_VENT,
                      S_VS_T, STUCK_EXH, STUCK_SUP, TABLE_DP, TABLE_N, V0, WN, ZETA)
 
 
-# ISO 6358 mass flow (kg/s) from absolute pressure pu to pd, signed, with a linear laminar end zone.
 def iso_flow(c, b, pu, pd, rho_anr, r_lam):
+    """ISO 6358 mass flow (kg/s) from absolute pressure pu (Pa) to pd (Pa), signed, with a linear laminar end zone; c in
+    m^3/(s Pa), rho_anr in kg/m^3.
+    """
     if c <= 0.0:
         return 0.0
     sign = 1.0
@@ -34,8 +36,8 @@ def iso_flow(c, b, pu, pd, rho_anr, r_lam):
     return sign * c * pu * rho_anr * phi
 
 
-# Quasi-static angle (rad) at gauge pressure pg from the odd-symmetric table.
 def table_angle(tab, dp, pg):
+    """Quasi-static angle (rad) at gauge pressure pg (Pa) from the odd-symmetric table with pressure step dp (Pa)."""
     s = -1.0 if pg < 0.0 else 1.0
     x = abs(pg) / dp
     i = min(int(x), TABLE_N - 2)
@@ -159,8 +161,8 @@ def _integrate(n, t, pump, gp, P, T, S, GS):
     GS[GS_T] += t
 
 
-# One plant step of length dt with commands held constant; valve delays split the step.
 def step(n, dt, valves, exhaust, pump, gp, P, T, S, GS):
+    """One plant step of length dt (s) with commands held constant (pump duty 0..1); valve delays split the step."""
     for c in range(n):
         s = S[c]
         vs = 1.0 if valves[c] else 0.0

@@ -22,6 +22,9 @@ __all__ = ["Device", "CommandRefused", "DeviceLost", "Identity", "Status", "Tele
 
 @dataclass
 class Identity:
+    """What the board reports about itself (IDENTIFY): versions, hashes, channel count, buffer sizes (bytes), trajectory
+    capacity, reset cause, baud (bit/s).
+    """
     protocol_version: int
     firmware_version: str
     git_hash: int
@@ -34,13 +37,16 @@ class Identity:
     baud: int
     settings_generation: int = 0   # settings image loaded: EEPROM slot generation % 2; 0 = none valid (defaults)
 
-    # Names of the MCUSR bits set in reset_cause.
     def reset_causes(self) -> list[str]:
+        """Names of the MCUSR bits set in reset_cause."""
         return [c.name for c in P.ResetCause if self.reset_cause >> c.value & 1]
 
 
 @dataclass
 class Status:
+    """The board's status (GET_STATUS): fault bits, per-channel fault bits, link counters, uptime (s), worst tick
+    (tick_max), reset cause.
+    """
     faults: int
     channel_faults: list[int]
     counters: dict
@@ -48,8 +54,8 @@ class Status:
     tick_max: int
     reset_cause: int
 
-    # Names of the global fault bits set.
     def fault_names(self) -> list[str]:
+        """Names of the global fault bits set."""
         return fault_names(self.faults)
 
 
@@ -57,13 +63,13 @@ class Status:
 INFORMATIONAL_FAULTS = (1 << P.Fault.SETTINGS_DEFAULTED) | (1 << P.Fault.WATCHDOG_RESET)
 
 
-# Names of the global fault bits set in a fault word.
 def fault_names(faults: int) -> list[str]:
+    """Names of the global fault bits set in a fault word."""
     return [f.name for f in P.Fault if faults >> f.value & 1]
 
 
-# Names of the channel fault bits set in a channel fault byte.
 def channel_fault_names(bits: int) -> list[str]:
+    """Names of the channel fault bits set in a channel fault byte."""
     return [f.name for f in P.ChannelFault if bits >> f.value & 1]
 
 
@@ -76,9 +82,9 @@ class Device:
         self.frames = FrameLink(link, port, ack_timeout, retries)
         self.session = Session(self.frames)
 
-    # The pyserial object under the link (raw writes in tests).
     @property
     def link(self) -> serial.SerialBase:
+        """The pyserial object under the link (raw writes in tests)."""
         return self.frames.serial
 
     @property
@@ -101,10 +107,12 @@ class Device:
 
     @property
     def decoder(self) -> P.FrameDecoder:
+        """The link's frame decoder (its error counters)."""
         return self.frames.decoder
 
     @property
     def telemetry(self) -> queue.Queue:
+        """The queue of received Telemetry frames."""
         return self.frames.telemetry
 
     @property
@@ -174,10 +182,11 @@ class Device:
 
     @property
     def channels(self) -> int:
+        """Number of channels the board reported (0 before identification)."""
         return self.identity.channels if self.identity else 0
 
-    # Ends the session (channels keep their state; the board's link watchdog is disarmed) and closes the link.
     def close(self) -> None:
+        """Ends the session (channels keep their state; the board's link watchdog is disarmed) and closes the link."""
         if self.frames.closing.is_set():
             return
         if self.session.is_open and self.frames.error is None:
@@ -187,8 +196,8 @@ class Device:
                 pass
         self.frames.close()
 
-    # Resubscribes after a DeviceLost by opening the same port again; returns the new Device.
     def reconnect(self, timeout: float | None = None) -> "Device":
+        """Resubscribes after a DeviceLost by opening the same port again within timeout (s); returns the new Device."""
         self.close()
         return Device.open(self.port, self.link.baudrate, timeout)
 
@@ -206,23 +215,33 @@ class Device:
         return ch - 1
 
     def set_pressure(self, ch, pa: float) -> None:
+        """Sets channel ch's (1-based, None or "all" = every channel) pressure setpoint, pa in Pa gauge (rounded to 1
+        Pa).
+        """
         self.command("SET_PRESSURE", channel=self._wire_channel(ch), pressure=round(pa))
 
     def set_duty(self, ch, fraction: float) -> None:
+        """Sets channel ch's open-loop valve duty, fraction 0..1 (switches the channel to DUTY mode)."""
         if not 0.0 <= fraction <= 1.0:
             raise SoftgripError(f"duty {fraction * 100:g} % is outside 0..100 %")
         self.command("SET_DUTY", channel=self._wire_channel(ch), duty=fraction)
 
     def vent(self, ch=None) -> None:
+        """Switches channel ch (None = every channel) to VENT mode."""
         self.command("SET_MODE", channel=self._wire_channel(ch), mode=P.Mode.VENT)
 
     def set_mode(self, ch, mode: P.Mode) -> None:
+        """Sets channel ch's control mode (softgrip.protocol Mode)."""
         self.command("SET_MODE", channel=self._wire_channel(ch), mode=int(mode))
 
     def set_bangbang(self, ch, setpoint_pa: float, band_pa: float) -> None:
+        """Sets channel ch to bang-bang control around setpoint_pa (Pa gauge) with a band of band_pa (Pa)."""
         self.command("SET_BANGBANG", channel=self._wire_channel(ch), setpoint=round(setpoint_pa), band=round(band_pa))
 
     def load_trajectory(self, ch, times_s, pressures_pa) -> None:
+        """Loads channel ch's pressure profile: times_s (s since start, increasing from >= 0) and pressures_pa (Pa
+        gauge), replacing the previous one.
+        """
         times = np.asarray(times_s, dtype=float)
         pressures = np.asarray(pressures_pa, dtype=float)
         n_max = self.identity.trajectory_points if self.identity else P.generated.TRAJECTORY_POINTS
@@ -236,6 +255,7 @@ class Device:
             self.command("TRAJECTORY_POINT", channel=wire, index=i, time=t, pressure=round(p))
 
     def start_trajectory(self, channels, loops: int = 1) -> None:
+        """Starts the loaded profiles of the given channel(s) (1-based) together, repeated loops times (0 = forever)."""
         mask = 0
         for ch in ([channels] if isinstance(channels, int) else channels):
             mask |= 1 << self._wire_channel(ch)
@@ -243,12 +263,15 @@ class Device:
 
     # ------------------------------------------------------------------ board
     def estop(self) -> None:
+        """Latches the e-stop: the board vents every channel and stops the pump; only clear_faults releases it."""
         self.command("ESTOP")
 
     def clear_faults(self) -> None:
+        """Clears the board's latched faults."""
         self.command("CLEAR_FAULTS")
 
     def set_telemetry_rate(self, hz: float) -> None:
+        """Sets the telemetry rate, hz in Hz (rounded to an integer; 0 = off, at most 1000)."""
         self.command("SET_TELEMETRY", rate=int(round(hz)))
 
     def start_session(self, heartbeat_period: float | None = None) -> None:
@@ -280,11 +303,15 @@ class Device:
         return self._wire_channel(ch)
 
     def get_setting(self, name: str, ch=None) -> float:
+        """Reads a setting by name (channel ch for per-channel settings), in its SI unit."""
         spec = self._setting(name)
         got = self.command("GET_SETTING", reply="SETTING", setting=spec.id, channel=self._setting_channel(spec, ch))
         return float(got["value"])
 
     def set_setting(self, name: str, value: float, ch=None) -> None:
+        """Writes a setting by name (channel ch for per-channel settings), value in its SI unit, range-checked against
+        the schema.
+        """
         spec = self._setting(name)
         if not spec.min <= value <= spec.max:
             raise SoftgripError(f"{name} = {value:g} {spec.unit} is outside {spec.min:g}..{spec.max:g}")
@@ -301,12 +328,15 @@ class Device:
         return out
 
     def save_settings(self) -> None:
+        """Saves the board's settings to EEPROM."""
         self.command("SAVE_SETTINGS")
 
     def reset_settings(self) -> None:
+        """Loads the default settings into the board's RAM (save_settings persists them)."""
         self.command("RESET_SETTINGS")
 
     def status(self) -> Status:
+        """Reads the board's Status."""
         got = self.command("GET_STATUS", reply="STATUS")
         counters = {k: got[k] for k in ("rx_frames", "rx_crc_errors", "rx_cobs_errors", "rx_length_errors",
                                         "rx_unknown", "rx_refused", "rx_overflows", "tx_dropped")}

@@ -70,8 +70,8 @@ class FrameLink:
         self._reader = threading.Thread(target=self._read_loop, name="softgrip-reader", daemon=True)
         self._reader.start()
 
-    # Stops the reader thread and closes the serial port.
     def close(self) -> None:
+        """Stops the reader thread and closes the serial port."""
         if self.closing.is_set():
             return
         self.closing.set()
@@ -90,6 +90,7 @@ class FrameLink:
         self._lost_hooks.append(hook)
 
     def raise_if_lost(self) -> None:
+        """Raises the error that ended the link (DeviceLost), if any."""
         if self.error is not None:
             raise self.error
 

@@ -18,6 +18,7 @@ class Session:
 
     @property
     def is_open(self) -> bool:
+        """True while a host session is open on the board."""
         return self._open.is_set()
 
     def open(self, heartbeat_period: float) -> None:

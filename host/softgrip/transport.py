@@ -18,8 +18,10 @@ CLONE_IDS = {(0x1A86, 0x7523), (0x0403, 0x6001), (0x10C4, 0xEA60)}  # CH340, FT2
 EMULATOR_HINT = "start the emulated board with `softgrip emulate` and pass the port it prints with --port"
 
 
-# Opens a serial link: a device path (/dev/ttyACM0, /dev/pts/3, COM3) or a URL (loop://, socket://host:port).
 def open_link(port: str, baud: int = DEFAULT_BAUD, timeout: float = 0.05) -> serial.SerialBase:
+    """Opens a serial link at baud (bit/s) with a read timeout (s): a device path (/dev/ttyACM0, /dev/pts/3, COM3) or a
+    URL (loop://, socket://host:port).
+    """
     try:
         link = serial.serial_for_url(port, baudrate=baud, timeout=timeout, write_timeout=2.0)
     except (serial.SerialException, ValueError, OSError) as exc:
@@ -46,13 +48,13 @@ def _first_line(exc: Exception) -> str:
     return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
-# True when a port is a real USB serial device, where opening it resets the board into its bootloader.
 def resets_on_open(port: str) -> bool:
+    """True when a port is a real USB serial device, where opening it resets the board into its bootloader."""
     return "://" not in port
 
 
-# Lists serial ports as (device, description, likelihood) with likelihood "mega", "maybe" or "".
 def list_serial_ports() -> list[tuple[str, str, str]]:
+    """Lists serial ports as (device, description, likelihood) with likelihood "mega", "maybe" or ""."""
     out = []
     for p in sorted(list_ports.comports(), key=lambda p: p.device):
         ids = (p.vid, p.pid) if p.vid is not None else None
@@ -66,8 +68,8 @@ def list_serial_ports() -> list[tuple[str, str, str]]:
     return out
 
 
-# The port to use: the one given, else the single attached Mega; otherwise a one-line error saying what to do.
 def find_port(port: str | None) -> str:
+    """The port to use: the one given, else the single attached Mega; otherwise a one-line error saying what to do."""
     if port:
         return port
     candidates = [d for d, _, kind in list_serial_ports() if kind == "mega"]

@@ -9,16 +9,17 @@ import tempfile
 from pathlib import Path
 
 
-# Where compiled kernels are kept ($SOFTGRIP_CACHE or ~/.cache/softgrip).
 def cache_dir() -> Path:
+    """Where compiled kernels are kept ($SOFTGRIP_CACHE or ~/.cache/softgrip)."""
     return Path(os.environ.get("SOFTGRIP_CACHE") or Path.home() / ".cache" / "softgrip")
 
 
-# Builds `source` (a C file, or a list of C++ files; plus the headers they include from include_dirs) into a
-# shared library named after `name` and the content of every file (every .h in include_dirs is part of the
-# cache key); returns its path, or None when there is no compiler. defines: extra -D flags.
 def build_shared(name: str, source, headers: tuple[Path, ...] = (), include_dirs: tuple[Path, ...] = (),
                  defines: tuple[str, ...] = ()):
+    """Builds `source` (a C file, or a list of C++ files; plus the headers they include from include_dirs) into a shared
+    library named after `name` and the content of every file (every .h in include_dirs is part of the cache key);
+    returns its path, or None when there is no compiler. defines: extra -D flags.
+    """
     sources = [Path(source)] if isinstance(source, (str, os.PathLike)) else [Path(s) for s in source]
     cxx = any(s.suffix == ".cpp" for s in sources)
     if cxx:

@@ -14,16 +14,16 @@ HEX = REPO / "build" / "firmware" / "softgrip-mega2560.hex"
 SOURCES = [REPO / "firmware", REPO / "protocol"]
 
 
-# True when the HEX is missing or older than any firmware source.
 def needs_build(hex_path: Path = HEX) -> bool:
+    """True when the HEX is missing or older than any firmware source."""
     if not hex_path.exists():
         return True
     built = hex_path.stat().st_mtime
     return any(p.stat().st_mtime > built for d in SOURCES if d.exists() for p in d.rglob("*") if p.is_file())
 
 
-# Builds the firmware with `make firmware` in the checkout; returns the HEX path.
 def build_firmware() -> Path:
+    """Builds the firmware with `make firmware` in the checkout; returns the HEX path."""
     if not (REPO / "Makefile").exists():
         raise SoftgripError("no softgrip checkout to build from; pass --hex FILE")
     if shutil.which("make") is None:
@@ -35,17 +35,18 @@ def build_firmware() -> Path:
     return HEX
 
 
-# The avrdude command line that writes and verifies `hex_path` through the bootloader on `port`.
 def avrdude_command(port: str, hex_path: Path, baud: int = 115200) -> list[str]:
+    """The avrdude command line that writes and verifies `hex_path` through the bootloader on `port` at baud (bit/s)."""
     return ["avrdude", "-c", "wiring", "-p", "m2560", "-b", str(baud), "-D", "-P", port,
             "-U", f"flash:w:{hex_path}:i"]
 
 
-# Drops DTR for `low` s through the termios (speed B0, the POSIX hang-up, which USB serial drivers turn into DTR
-# low) and raises it again: the Mega's auto-reset edge, into its bootloader. avrdude toggles DTR itself with
-# TIOCMSET, which ports without modem lines (the emulator's pty) refuse; this pulse resets those boards too.
-# The port is left with HUPCL clear, so closing it keeps DTR up.
 def pulse_dtr(port: str, low: float = 0.05) -> None:
+    """Drops DTR for `low` s through the termios (speed B0, the POSIX hang-up, which USB serial drivers turn into DTR
+    low) and raises it again: the Mega's auto-reset edge, into its bootloader. avrdude toggles DTR itself with
+    TIOCMSET, which ports without modem lines (the emulator's pty) refuse; this pulse resets those boards too. The
+    port is left with HUPCL clear, so closing it keeps DTR up.
+    """
     try:
         import termios
     except ImportError:                      # no termios (Windows): avrdude's own toggle does it
@@ -69,8 +70,8 @@ def pulse_dtr(port: str, low: float = 0.05) -> None:
         os.close(fd)
 
 
-# Flashes with avrdude; raises SoftgripError with avrdude's last meaningful line on failure.
 def flash_avrdude(port: str, hex_path: Path, timeout: float = 180.0) -> str:
+    """Flashes with avrdude within timeout (s); raises SoftgripError with avrdude's last meaningful line on failure."""
     if shutil.which("avrdude") is None:
         raise SoftgripError("avrdude not found: install it (apt install avrdude), or PlatformIO (pip install platformio)")
     pulse_dtr(port)
@@ -85,8 +86,8 @@ def flash_avrdude(port: str, hex_path: Path, timeout: float = 180.0) -> str:
     return out
 
 
-# Flashes with PlatformIO (`pio run -e mega2560 -t upload`).
 def flash_platformio(port: str) -> str:
+    """Flashes with PlatformIO (`pio run -e mega2560 -t upload`)."""
     pio = shutil.which("pio") or shutil.which("platformio")
     if pio is None:
         raise SoftgripError("PlatformIO not found: pip install platformio, or use --method avrdude")

@@ -19,6 +19,9 @@ class LivePlot:
         self.buf: deque = deque()
 
     def run(self, seconds: float | None = None) -> None:
+        """Shows the window until it is closed or for `seconds` s, redrawing the last `window` s of pressure, setpoint
+        (kPa) and duty (%).
+        """
         try:
             import matplotlib.pyplot as plt
         except ImportError as exc:

@@ -25,9 +25,10 @@ PER_CHANNEL = ("pressure_Pa", "setpoint_Pa", "duty", "mode", "faults")
 GLOBAL_TAIL = ("faults", "flags", "pump", "supply_Pa")
 
 
-# Column names of a log with n channels (exhaust-duty columns on rigs with 2/2 exhaust valves, angle columns
-# when bending angles are recorded).
 def columns(channels: int, angles: bool = False, exhaust: bool = False) -> list[str]:
+    """Column names of a log with n channels (exhaust-duty columns on rigs with 2/2 exhaust valves, angle columns when
+    bending angles are recorded).
+    """
     cols = ["time_s", "counter"]
     for i in range(1, channels + 1):
         cols += [f"ch{i}_{c}" for c in PER_CHANNEL]
@@ -41,6 +42,7 @@ def columns(channels: int, angles: bool = False, exhaust: bool = False) -> list[
 
 
 def sidecar_path(path: str | os.PathLike) -> Path:
+    """The path of a log's JSON sidecar (the log's name plus .json)."""
     p = Path(path)
     return p.with_suffix(p.suffix + ".json") if p.suffix != ".json" else p
 
@@ -81,8 +83,10 @@ class LogWriter:
         self._f.flush()
         self.write_sidecar()
 
-    # Appends telemetry frames (softgrip.protocol.Telemetry) and flushes; angles_deg per frame when recorded.
     def write(self, frames, angles_deg=None) -> None:
+        """Appends telemetry frames (softgrip.protocol.Telemetry) and flushes; angles_deg (degrees) per frame when
+        recorded.
+        """
         buf = io.StringIO()
         for k, t in enumerate(frames):
             gap = 0
@@ -107,6 +111,7 @@ class LogWriter:
         self._f.flush()
 
     def write_sidecar(self, **extra) -> None:
+        """Writes the sidecar JSON (metadata, row and gap counts, plus extra) atomically."""
         self.meta.update(extra)
         self.meta.update(rows=self.rows, gaps=self.gaps)
         tmp = sidecar_path(self.path).with_suffix(".tmp")
@@ -114,6 +119,7 @@ class LogWriter:
         os.replace(tmp, sidecar_path(self.path))
 
     def close(self, **extra) -> None:
+        """Flushes and closes the log, then writes the sidecar with the finishing time and extra."""
         if self._f.closed:
             return
         self._f.flush()
@@ -158,33 +164,38 @@ class Log:
 
     @property
     def channels(self) -> int:
+        """Number of channels in the log."""
         return self.pressure.shape[1]
 
     @property
     def format_version(self) -> int:
+        """The sidecar's format_version (1 when it has none)."""
         return int(self.meta.get("format_version", 1))
 
-    # What the duty columns hold: "commanded" (the controller's duty at the row) or "latched" (the on-time
-    # fraction latched at the last PWM period start).
     @property
     def duty_logged(self) -> str:
+        """What the duty columns hold: "commanded" (the controller's duty at the row) or "latched" (the on-time fraction
+        latched at the last PWM period start).
+        """
         return self.meta.get("duty_logged", "commanded")
 
-    # Value of setting `name` for 1-based channel `channel` from the sidecar's settings (a list is per channel,
-    # channel 1 first; a scalar holds for every channel); `default` when the sidecar does not have it.
     def setting(self, name: str, channel: int = 1, default=None):
+        """Value (SI unit) of setting `name` for 1-based channel `channel` from the sidecar's settings (a list is per
+        channel, channel 1 first; a scalar holds for every channel); `default` when the sidecar does not have it.
+        """
         return channel_setting(self.meta.get("settings") or {}, name, channel, default)
 
     @property
     def frames_lost(self) -> int:
+        """Telemetry frames missing from the log (the sum of the gap column)."""
         return int(self.gap.sum())
 
     def __len__(self) -> int:
         return len(self.time)
 
 
-# Value of setting `name` for 1-based `channel` in a settings dict (list: per channel; scalar: all channels).
 def channel_setting(settings: dict, name: str, channel: int = 1, default=None):
+    """Value of setting `name` for 1-based `channel` in a settings dict (list: per channel; scalar: all channels)."""
     v = settings.get(name, default)
     if isinstance(v, (list, tuple)):
         if not 1 <= channel <= len(v):
@@ -206,8 +217,10 @@ def _check_meta(side: Path, meta: dict) -> None:
                             f"got {meta['duty_logged']!r}")
 
 
-# Reads a softgrip log (or a user's CSV with at least time_s and ch1_pressure_Pa) into numpy arrays.
 def read_log(path: str | os.PathLike) -> Log:
+    """Reads a softgrip log (or a user's CSV with at least time_s and ch1_pressure_Pa) into numpy arrays: time s,
+    pressures Pa gauge, duty 0..1, angle rad.
+    """
     path = Path(path)
     try:
         with open(path, newline="") as f:

@@ -13,8 +13,10 @@ from .client import INFORMATIONAL_FAULTS  # noqa: E402
 from .logs import Log  # noqa: E402
 
 
-# Draws the log overview and writes it to `out` (PNG); returns the path.
 def plot_log(log: Log, out: str | Path, title: str | None = None) -> Path:
+    """Draws the log overview (pressure in kPa, duty in %, faults, angle when logged) and writes it to `out` (PNG);
+    returns the path.
+    """
     n = log.channels
     has_angle = log.angle is not None and np.isfinite(log.angle).any()
     rows = 3 + (1 if has_angle else 0)

@@ -49,9 +49,10 @@ class Recorder:
         self.dev.drain_telemetry()
         self.dev.set_telemetry_rate(rate_hz)
 
-    # Writes what has arrived; waits up to `wait` s for the first frame. Returns the frames written. Ctrl-C
-    # meanwhile takes effect when the frames are written.
     def pump(self, wait: float = 0.05) -> int:
+        """Writes what has arrived; waits up to `wait` s for the first frame. Returns the frames written. Ctrl-C
+        meanwhile takes effect when the frames are written.
+        """
         with _ctrl_c_after():
             first = self.dev.read_telemetry(timeout=wait)
             batch = [first] if first is not None else []
@@ -62,16 +63,16 @@ class Recorder:
                 self.frames += len(batch)
         return len(batch)
 
-    # Records for `seconds` (calling tick(elapsed) between pumps, if given).
     def run_for(self, seconds: float, tick=None) -> None:
+        """Records for `seconds` s (calling tick(elapsed) between pumps, elapsed in s, if given)."""
         t0 = time.monotonic()
         while (elapsed := time.monotonic() - t0) < seconds:
             self.pump(min(0.05, seconds - elapsed))
             if tick:
                 tick(elapsed)
 
-    # Stops telemetry, writes every frame still queued, closes the log (also after Ctrl-C or unplug).
     def close(self, **extra) -> None:
+        """Stops telemetry, writes every frame still queued, closes the log (also after Ctrl-C or unplug)."""
         with _ctrl_c_after():
             try:
                 self.dev.set_telemetry_rate(0)

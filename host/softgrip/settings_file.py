@@ -8,8 +8,8 @@ from . import protocol as P
 from .errors import SoftgripError
 
 
-# Reads and checks a settings file; returns {name: float | list[float]}.
 def read_settings(path: str | Path) -> dict:
+    """Reads and checks a settings file; returns {name: float | list[float]} in the settings' SI units."""
     path = Path(path)
     try:
         doc = tomllib.loads(path.read_text())
@@ -32,8 +32,8 @@ def read_settings(path: str | Path) -> dict:
     return out
 
 
-# Writes every setting of the board (dev.settings()) as TOML, with units and meanings as comments.
 def write_settings(path: str | Path, values: dict) -> None:
+    """Writes every setting of the board (dev.settings()) as TOML in SI units, with units and meanings as comments."""
     lines = ["# softgrip board settings (SI units); `softgrip config load` applies this file"]
     for name, value in values.items():
         spec = P.SETTINGS[name]
@@ -42,8 +42,8 @@ def write_settings(path: str | Path, values: dict) -> None:
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-# Applies settings to an open device (a list value sets channel 1, 2, ... in order).
 def apply_settings(dev, values: dict) -> None:
+    """Applies settings (SI units) to an open device (a list value sets channel 1, 2, ... in order)."""
     for name, value in values.items():
         spec = P.SETTINGS[name]
         if not spec.per_channel:

@@ -41,13 +41,14 @@ class AngleTap:
         return getattr(self._plant, name)
 
     def step(self, dt, valves, pump, exhaust=None):
+        """Steps the wrapped plant by dt (s) and keeps the output's time (s) and bending angles (rad)."""
         out = self._plant.step(dt, valves, pump, exhaust)
         self.times.append(out.time)
         self.angles.append(out.angle.copy())
         return out
 
-    # Bending angles (deg) at plant times t (s), from the nearest earlier step.
     def angles_at(self, t) -> np.ndarray:
+        """Bending angles (deg) at plant times t (s), from the nearest earlier step."""
         times = np.asarray(self.times)
         k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
         return np.rad2deg(np.asarray(self.angles)[k])
@@ -100,8 +101,8 @@ def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: 
     return paths, stats
 
 
-# Runs the demo; returns the paths it wrote.
 def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime", time_scale: float = 1.0) -> dict[str, Path]:
+    """Runs the demo; returns the paths it wrote."""
     from .emulator import rigs
     from .plant import PlantConfig
 
@@ -117,8 +118,10 @@ def run_demo(out_dir: Path, backend: str | None = None, speed: str = "realtime",
     return paths
 
 
-# Per staircase level of a bending log: mean pressure (Pa), setpoint (Pa) and angle (rad) over its last second.
 def staircase_levels(log, hold_s: float = 1.0) -> list[dict]:
+    """Per staircase level of a bending log: mean pressure (Pa gauge), setpoint (Pa gauge), ripple (Pa), drift (Pa/s)
+    over its last hold_s (s), and whether it was met.
+    """
     levels = []
     sp = log.setpoint[:, 0]
     change = np.flatnonzero(np.abs(np.diff(sp)) > 1e3) + 1
@@ -139,16 +142,17 @@ def staircase_levels(log, hold_s: float = 1.0) -> list[dict]:
     return levels
 
 
-# True when a staircase level held its setpoint: every channel's mean within 2 % (at least 5 kPa) and settled
-# (its fitted drift over the last second below SETTLED_PA_S).
 def step_met(level: dict) -> bool:
+    """True when a staircase level held its setpoint: every channel's mean within 2 % (at least 5 kPa) and settled (its
+    fitted drift over the last second below SETTLED_PA_S, Pa/s).
+    """
     tol = max(5e3, 0.02 * level["setpoint"])
     return bool(np.all(np.abs(level["pressure"] - level["setpoint"]) <= tol) and
                 np.all(np.abs(level["slope"]) <= SETTLED_PA_S))
 
 
-# Why a level missed: "still rising (supply-limited)" or "below/above by X kPa".
 def step_verdict(level: dict) -> str:
+    """Why a level missed: "still rising (supply-limited)" or "below/above by X kPa"; "met" when it did not."""
     if level["met"]:
         return "met"
     if np.max(level["slope"]) > SETTLED_PA_S:
@@ -157,14 +161,19 @@ def step_verdict(level: dict) -> str:
     return f"not met: {'above' if err > 0 else 'below'} by {abs(err) / 1e3:.0f} kPa"
 
 
-# Bending angles in degrees clipped to the reduced model's valid range; the mask says which were clipped.
 def bounded_angle_deg(angle_rad) -> tuple[np.ndarray, np.ndarray]:
+    """Bending angles (deg) from angles in rad, clipped to the reduced model's valid range; the mask says which were
+    clipped.
+    """
     deg = np.rad2deg(np.asarray(angle_rad, dtype=float))
     return np.minimum(deg, MODEL_RANGE_DEG), deg > MODEL_RANGE_DEG
 
 
 def write_plots(out_dir: Path, bending: Path, grasp: Path, cfg, bending_high: Path | None = None,
                 speeds: dict | None = None) -> dict[str, Path]:
+    """Draws the demo's figures (tracking, bending angle, grasp capacity, overview) and summary from its logs into
+    out_dir; returns their paths.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -312,6 +321,7 @@ def _summary(out_dir: Path, rig_levels: dict, mass, p_hold, cap_hold, speeds: di
 
 
 def main(argv=None) -> int:
+    """The softgrip-demo command: runs the demo and lists what it wrote; returns the exit status."""
     ap = argparse.ArgumentParser(prog="softgrip-demo", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="build/demo", help="folder for logs and plots (default build/demo)")
     ap.add_argument("--backend", choices=["avr", "native"], default=None, help="default: avr where simavr is installed")

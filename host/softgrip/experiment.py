@@ -23,6 +23,9 @@ ACTIONS = ("set", "ramp", "hold", "sine", "trajectory", "duty", "vent", "stairca
 
 @dataclass
 class Step:
+    """One step of an experiment: an action on some channels for a duration (s), with its pressures (Pa gauge), duty
+    (0..1) or points ((s, Pa gauge)).
+    """
     action: str
     channels: list[int] | str             # 1-based channel numbers or "all"
     duration: float                       # s
@@ -37,6 +40,7 @@ class Step:
 
 @dataclass
 class Experiment:
+    """An experiment file read and checked: its name, description, telemetry rate (Hz), steps and metadata."""
     name: str
     description: str
     telemetry_rate: float
@@ -46,6 +50,7 @@ class Experiment:
 
     @property
     def duration(self) -> float:
+        """Total duration of the steps, s."""
         return sum(s.duration for s in self.steps)
 
 
@@ -89,8 +94,10 @@ def _t(text, where: str) -> float:
     return s
 
 
-# Reads and checks an experiment file; every problem is one line naming the step.
 def load_experiment(path: str | Path) -> Experiment:
+    """Reads and checks an experiment file (pressures in kPa by default, durations in s, converted to SI); every problem
+    is one line naming the step.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -182,6 +189,7 @@ class Progress:
         self._last = -1.0
 
     def show(self, elapsed: float, text: str) -> None:
+        """Draws the bar at elapsed (s) of the total with a short text (on a non-terminal, every 10 %)."""
         frac = min(1.0, elapsed / self.total)
         if not self.tty and frac - self._last < 0.1 and frac < 1.0:
             return
@@ -192,13 +200,14 @@ class Progress:
         self.stream.flush()
 
     def done(self) -> None:
+        """Ends the bar's line on a terminal."""
         if self.tty:
             self.stream.write("\n")
 
 
-# Runs an experiment on an open device, recording into `out`; returns the Recorder's log path.
 def run_experiment(dev, exp: Experiment, out: str | Path, meta: dict | None = None, angle_source=None,
                    progress: bool = True) -> Path:
+    """Runs an experiment on an open device, recording into `out`; returns the Recorder's log path."""
     from .recording import Recorder
 
     n = dev.channels

@@ -26,8 +26,8 @@ def _firmware_src() -> Path:
     return Path(__file__).resolve().parents[3] / "firmware" / "src"
 
 
-# The compiled library (ctypes.CDLL); raises SoftgripError without a C++ compiler or the firmware sources.
 def load():
+    """The compiled library (ctypes.CDLL); raises SoftgripError without a C++ compiler or the firmware sources."""
     global _LIB
     if _LIB is not None:
         return _LIB
@@ -62,8 +62,8 @@ def load():
     return lib
 
 
-# Duty fractions 0..1 in the firmware's units (0..DUTY_FULL), rounded as the host sends them.
 def duty_units(duty) -> np.ndarray:
+    """Duty fractions 0..1 in the firmware's units (0..DUTY_FULL), rounded as the host sends them."""
     return np.clip(np.floor(np.asarray(duty, dtype=float) * DUTY_FULL + 0.5), 0, DUTY_FULL).astype(np.uint16)
 
 
@@ -86,6 +86,8 @@ class Rules:
 
     @classmethod
     def for_settings(cls, settings: dict | None, channels: int = 1) -> "Rules":
+        """The core configured with `settings` (schema names to SI values or per-channel lists) for `channels` channels.
+        """
         return cls(settings, channels)
 
     # Loads the defaults, then this rig's settings for channels first .. first + core_channels - 1, and configures.
@@ -105,15 +107,16 @@ class Rules:
                                         f"{spec.min:g}..{spec.max:g})")
         lib.fr_configure()
 
-    # Value of a setting as the firmware holds it for channel ch (0-based).
     def get(self, name: str, ch: int = 0) -> float:
+        """Value of a setting (SI unit) as the firmware holds it for channel ch (0-based)."""
         self._group(ch - ch % self.core_channels)
         return float(self.lib.fr_get(SETTINGS[name].id, ch % self.core_channels))
 
-    # Valve state per tick, (n_ticks, n) bool, from the per-tick duty (n_ticks, n) 0..1 and each channel's phase
-    # (ticks from tick 0 to its next period start, counted back: tick k starts a period where (k + phase) % period
-    # == 0) -- the firmware's driver: on-time latched at each period start, min pulse, duty 0 and 1 at once.
     def coils(self, duty_ticks: np.ndarray, phase) -> np.ndarray:
+        """Valve state per tick, (n_ticks, n) bool, from the per-tick duty (n_ticks, n) 0..1 and each channel's phase
+        (ticks from tick 0 to its next period start, counted back: tick k starts a period where (k + phase) % period
+        == 0) -- the firmware's driver: on-time latched at each period start, min pulse, duty 0 and 1 at once.
+        """
         d = np.ascontiguousarray(duty_units(duty_ticks).reshape(len(duty_ticks), -1))
         n = d.shape[1]
         ph = np.ascontiguousarray(np.broadcast_to(np.asarray(phase, dtype=np.int32), (n,)))
@@ -121,9 +124,10 @@ class Rules:
         self.lib.fr_coils(d.shape[0], n, d, ph, out)
         return out.astype(bool)
 
-    # Pressures (Pa) the firmware reports per tick for raw 10-bit readings (n_ticks, n) of the channels and
-    # optionally (n_ticks,) of the supply sensor: filter, transfer and calibration as on the board.
     def sensors(self, raw: np.ndarray, supply_raw: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+        """Pressures (Pa gauge) the firmware reports per tick for raw 10-bit readings (n_ticks, n) of the channels and
+        optionally (n_ticks,) of the supply sensor: filter, transfer and calibration as on the board.
+        """
         raw = np.asarray(raw).reshape(len(raw), -1)
         n_ticks, n = raw.shape
         out = np.zeros((n_ticks, n))
@@ -144,9 +148,10 @@ class Rules:
         self._group(0)
         return out, sup
 
-    # Pressure (Pa) the firmware's transfer and calibration give for Q6 counts (float; linear between the
-    # core's values at whole counts) on channel ch (0-based) or, with ch None, the supply sensor.
     def pressure_of_count(self, counts: np.ndarray, ch: int | None) -> np.ndarray:
+        """Pressure (Pa gauge) the firmware's transfer and calibration give for Q6 counts (float; linear between the
+        core's values at whole counts) on channel ch (0-based) or, with ch None, the supply sensor.
+        """
         key = "supply" if ch is None else ch
         if key not in self._tables:
             first = 0 if ch is None else ch - ch % self.core_channels
@@ -161,12 +166,13 @@ class Rules:
         f = c - i
         return tab[i] * (1.0 - f) + tab[i + 1] * f
 
-    # The sensor path vectorised: pressures (Pa) per tick from continuous readings (n_ticks, n) in ADC counts
-    # (the mean of the dithered 10-bit reading, 0..1023) on channels first.., or with ch None the supply sensor:
-    # the core's first-order filter in Q6 counts with its coefficient (alpha_q8 / 256, primed by the first
-    # reading), then its transfer and calibration. Equal to `sensors` on whole readings up to the core's
-    # truncation of the filter state to whole Q6 counts (tests/diagnosis/test_firmware_rules.py).
     def reading(self, raw: np.ndarray, first: int = 0, ch: int | None = 0) -> np.ndarray:
+        """The sensor path vectorised: pressures (Pa gauge) per tick from continuous readings (n_ticks, n) in ADC counts
+        (the mean of the dithered 10-bit reading, 0..1023) on channels first.., or with ch None the supply sensor:
+        the core's first-order filter in Q6 counts with its coefficient (alpha_q8 / 256, primed by the first
+        reading), then its transfer and calibration. Equal to `sensors` on whole readings up to the core's truncation
+        of the filter state to whole Q6 counts (tests/diagnosis/test_firmware_rules.py).
+        """
         from scipy.signal import lfilter
         x = 64.0 * np.clip(np.asarray(raw, dtype=float), 0.0, 1023.0)
         x2 = x.reshape(len(x), -1)

@@ -21,8 +21,8 @@ BACKENDS = ("avr", "native")
 _built: set[str] = set()
 
 
-# Runs `make TARGET` in the checkout once per process (make itself skips up-to-date files).
 def make(target: str) -> None:
+    """Runs `make TARGET` in the checkout once per process (make itself skips up-to-date files)."""
     if target in _built:
         return
     if not (REPO / "Makefile").exists() or shutil.which("make") is None:
@@ -35,27 +35,27 @@ def make(target: str) -> None:
     _built.add(target)
 
 
-# True when simavr's library and headers are installed (the avr backend can be built).
 def simavr_available() -> bool:
+    """True when simavr's library and headers are installed (the avr backend can be built)."""
     return Path("/usr/include/simavr/sim_avr.h").exists() or shutil.which("simavr") is not None
 
 
-# The default backend: avr where simavr is installed, native otherwise.
 def default_backend() -> str:
+    """The default backend: avr where simavr is installed, native otherwise."""
     return "avr" if simavr_available() else "native"
 
 
-# The Mega's stk500v2 bootloader image shipped by Debian's arduino-core-avr.
 def bootloader_hex() -> Path:
+    """The Mega's stk500v2 bootloader image shipped by Debian's arduino-core-avr."""
     for p in BOOTLOADER_CANDIDATES:
         if p.exists():
             return p
     raise SoftgripError("stk500boot_v2_mega2560.hex not found: install the Debian package arduino-core-avr")
 
 
-# The harness command line for a backend; builds what is missing.
 def harness_command(backend: str, firmware: Path | None = None, bootloader: bool = False,
                     eeprom_file: Path | None = None, preload: bool = True) -> list[str]:
+    """The harness command line for a backend; builds what is missing."""
     if backend not in BACKENDS:
         raise SoftgripError(f"unknown emulator backend {backend!r}; choose avr or native")
     if backend == "avr":

@@ -16,6 +16,9 @@ ADC_REFERENCE = 5.0  # V, the Mega's AVCC: its own regulated 5 V, not the sensor
 
 @dataclass
 class DriverCounters:
+    """Counters of the lockstep driver: steps, host bytes in and dropped, MCU bytes out, port opens, DTR resets, stop
+    state.
+    """
     steps: int = 0
     host_bytes_in: int = 0
     host_bytes_dropped: int = 0   # host bytes discarded while the host link is "lost" (fault injection)
@@ -63,12 +66,14 @@ class LockstepDriver:
 
     @property
     def emulated_time(self) -> float:
+        """Emulated time since the MCU started, s (harness cycles / F_CPU)."""
         return self.harness.cycle / F_CPU
 
-    # Advances the plant by dt seconds with the current outputs held.
-    # The firmware's exhaust coil seals the finger when energised (a normally-open valve, venting when unpowered);
-    # the plant's exhaust flag means "exhaust path open", so a released coil is an open exhaust.
     def plant_step(self, dt: float) -> None:
+        """Advances the plant by dt (s) with the current outputs held. The firmware's exhaust coil seals the finger when
+        energised (a normally-open valve, venting when unpowered); the plant's exhaust flag means "exhaust path
+        open", so a released coil is an open exhaust.
+        """
         if self._hold is not None:
             self._hold(dt, self._valve_bits, self.pump, ~self._exhaust_bits & self._all if self.exhaust_pairs else None)
             self._held = True
@@ -76,15 +81,16 @@ class LockstepDriver:
         exhaust = [not e for e in self.exhaust] if self.exhaust_pairs else None
         self.output = self.plant.step(dt, self.valves, self.pump, exhaust)
 
-    # Reads the plant's sensors if it moved since the last read.
     def read_plant(self) -> None:
+        """Reads the plant's sensors if it moved since the last read."""
         if self._held:
             self.output = self.plant.read()
             self._held = False
 
-    # Writes the plant's sensor voltages into the ADC inputs. The reference stays the board's AVCC: when the
-    # sensors' supply sags (plant.vcc) their ratiometric output shrinks against it, the gain error to detect.
     def feed_sensors(self) -> None:
+        """Writes the plant's sensor voltages (V) into the ADC inputs. The reference stays the board's AVCC: when the
+        sensors' supply sags (plant.vcc) their ratiometric output shrinks against it, the gain error to detect.
+        """
         out = self.output
         volts = list(enumerate(out.sensor_volts[:self.channels].tolist()))
         supply = getattr(out, "supply_volts", None)
@@ -92,8 +98,10 @@ class LockstepDriver:
             volts.append((SUPPLY_ADC, float(supply)))
         self.harness.set_analogs(volts)
 
-    # Applies one output edge from the harness to the held plant inputs.
     def apply_edge(self, kind: str, value: int) -> None:
+        """Applies one output edge from the harness to the held plant inputs (valve and exhaust coil bits, pump PWM
+        0..65535 as duty 0..1, LED).
+        """
         if kind == "A":
             self._valve_bits = value & self._all
             self.valves = [bool(value >> i & 1) for i in range(self.channels)]
@@ -105,8 +113,8 @@ class LockstepDriver:
         elif kind == "B":
             self.led = bool(value & 0x80)
 
-    # Moves host bytes to the MCU and resets it on a rising DTR edge (the Mega's auto-reset capacitor).
     def service_port(self) -> None:
+        """Moves host bytes to the MCU and resets it on a rising DTR edge (the Mega's auto-reset capacitor)."""
         port = self.port
         if port is None:
             return
@@ -125,13 +133,15 @@ class LockstepDriver:
                 self.last_host_cycle = self.harness.cycle
                 self.harness.uart_in(data)
 
-    # Resets the MCU (auto-reset on port open, or on request) and replays the resulting edges.
     def reset(self, mcusr: int = EXTRF) -> None:
+        """Resets the MCU with the given MCUSR cause bits (auto-reset on port open, or on request) and replays the
+        resulting edges.
+        """
         start = self.harness.cycle
         self.consume(self.harness.reset(mcusr), start)
 
-    # Replays a harness step through the plant, split at every edge.
     def consume(self, step: Step, start: int) -> None:
+        """Replays a harness step from cycle `start` through the plant, split at every edge."""
         t = start
         for cyc, kind, value in step.edges:
             if cyc > t:
@@ -150,8 +160,8 @@ class LockstepDriver:
             if self.port is not None:
                 self.port.write(step.uart, step.cycle / F_CPU)
 
-    # One lockstep step: host bytes in, MCU advance, plant replay, sensors out, pacing.
     def step(self) -> None:
+        """One lockstep step: host bytes in, MCU advance, plant replay, sensors out, pacing."""
         self.service_port()
         start = self.harness.cycle
         self.consume(self.harness.advance(self.step_cycles), start)
@@ -166,13 +176,13 @@ class LockstepDriver:
             if ahead > 0.002:
                 time.sleep(ahead)
 
-    # Runs steps until `seconds` of emulated time have passed.
     def run_for(self, seconds: float) -> None:
+        """Runs steps until `seconds` s of emulated time have passed."""
         end = self.harness.cycle + int(seconds * F_CPU)
         while self.harness.cycle < end:
             self.step()
 
-    # Restarts the wall-clock pacing reference (after a pause, or when the speed changes).
     def repace(self) -> None:
+        """Restarts the wall-clock pacing reference (after a pause, or when the speed changes)."""
         self._wall0 = time.monotonic()
         self._cycle0 = self.harness.cycle

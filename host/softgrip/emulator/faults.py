@@ -13,13 +13,18 @@ FAULTS = PLANT_FAULTS + EMULATOR_FAULTS
 
 @dataclass
 class FaultSpec:
+    """A parsed --fault spec: the fault's name, its 1-based channel (None = all or not channel-specific), its parameters
+    (SI units).
+    """
     name: str
     channel: int | None = None                 # 1-based, None = not channel-specific / all
     params: dict = field(default_factory=dict)
 
 
-# Parses "leak:2,area=1e-7" into FaultSpec("leak", 2, {"area": 1e-7}).
 def parse_fault(spec: str) -> FaultSpec:
+    """Parses a spec NAME[:CH][,key=value,...], e.g. "leak:2,conductance=2e-10" into FaultSpec("leak", 2,
+    {"conductance": 2e-10}); values that are not numbers stay strings.
+    """
     head, *pairs = spec.split(",")
     name, _, ch = head.partition(":")
     name = name.strip()

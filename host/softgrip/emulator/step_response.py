@@ -8,14 +8,17 @@ import numpy as np
 
 @dataclass
 class StepMetrics:
+    """Figures of a pressure step: 10-90 % rise time (s), overshoot (fraction of the step), steady error and ripple
+    (Pa).
+    """
     rise_time: float        # s, 10 % -> 90 % of the step
     overshoot: float        # fraction of the step above the setpoint (peak after the first 90 % crossing)
     steady_error: float     # Pa, mean(p) - setpoint over the steady window
     ripple: float           # Pa, peak-to-peak over the steady window
 
 
-# First time the trace reaches `level` (linear interpolation), or nan.
 def crossing(t: np.ndarray, p: np.ndarray, level: float) -> float:
+    """First time (s) the trace p reaches `level` (same unit as p, linear interpolation), or nan."""
     idx = np.nonzero(p >= level)[0]
     if len(idx) == 0:
         return float("nan")
@@ -25,8 +28,10 @@ def crossing(t: np.ndarray, p: np.ndarray, level: float) -> float:
     return float(t[i - 1] + (level - p[i - 1]) * (t[i] - t[i - 1]) / (p[i] - p[i - 1]))
 
 
-# Figures of a 0 -> setpoint step that started at t0; the last `steady` seconds are the steady window.
 def step_metrics(t, p, setpoint: float, t0: float, steady: float = 1.0) -> StepMetrics:
+    """Figures of a 0 -> setpoint (Pa gauge) step that started at t0 (s); the last `steady` seconds are the steady
+    window.
+    """
     t, p = np.asarray(t, float), np.asarray(p, float)
     sel = t >= t0
     t, p = t[sel], p[sel]
@@ -38,9 +43,11 @@ def step_metrics(t, p, setpoint: float, t0: float, steady: float = 1.0) -> StepM
                        ripple=float(win.max() - win.min()))
 
 
-# Open-valve rise time of a fresh plant: supply valve held open, pump at full duty, from rest (the physical limit).
 def open_valve_rise_time(plant, setpoint: float, channel: int = 0, dt: float = 1e-4, t_max: float = 10.0,
                          exhaust_pairs: bool = False) -> float:
+    """Open-valve 10-90 % rise time (s) to setpoint (Pa gauge) of a plant: supply valve held open, pump at full duty,
+    stepped by dt (s) up to t_max (s) (the physical limit).
+    """
     n = plant.n if hasattr(plant, "n") else len(plant.step(0.0, [False], 0.0).pressure)
     valves = [i == channel for i in range(n)]
     exhaust = [i != channel for i in range(n)] if exhaust_pairs else None   # plant flag: exhaust path open
@@ -57,8 +64,8 @@ def open_valve_rise_time(plant, setpoint: float, channel: int = 0, dt: float = 1
     return crossing(ts, ps, 0.9 * setpoint) - crossing(ts, ps, 0.1 * setpoint)
 
 
-# A plant with the same config and the same state (supply charge, finger pressures) as `plant`, for what-ifs.
 def clone_plant(plant):
+    """A plant with the same config and the same state (supply charge, finger pressures) as `plant`, for what-ifs."""
     import copy
     twin = type(plant)(copy.deepcopy(plant.config))
     for fault in getattr(plant, "faults", []):
@@ -71,6 +78,9 @@ def clone_plant(plant):
 
 @dataclass
 class StepResult:
+    """A PID step on the emulated board: its metrics, the open-valve rise time (s), and the trace (s since the step, Pa
+    gauge).
+    """
     metrics: StepMetrics
     open_valve_rise: float        # s, the physical limit from the same plant state
     t: np.ndarray                 # s since the step
@@ -78,12 +88,15 @@ class StepResult:
 
     @property
     def rise_ratio(self) -> float:
+        """Rise time over the open-valve rise time (dimensionless)."""
         return self.metrics.rise_time / self.open_valve_rise
 
 
-# Runs a 0 -> setpoint PID step on channel `ch` (1-based) of an emulated board through `dev`, and the open-valve
-# limit on a twin of the plant taken at the instant of the step (valve open, pump at full duty).
 def run_step(emu, dev, ch: int, setpoint: float = 50e3, duration: float = 4.0, steady: float = 1.5) -> StepResult:
+    """Runs a 0 -> setpoint (Pa gauge) PID step on channel `ch` (1-based) of an emulated board through `dev` for
+    duration (s), and the open-valve limit on a twin of the plant taken at the instant of the step (valve open, pump
+    at full duty); `steady` is the steady window, s.
+    """
     twin_box = {}
 
     def start():

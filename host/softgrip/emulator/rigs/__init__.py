@@ -8,8 +8,8 @@ from ...errors import SoftgripError
 RIGS = Path(__file__).resolve().parent
 
 
-# The plant config of rig `name` (e.g. "hold-pair"), loaded over the defaults.
 def plant_config(name: str):
+    """The plant config of rig `name` (e.g. "hold-pair"), loaded over the defaults."""
     from ...plant import PlantConfig
     path = RIGS / f"{name}.toml"
     if not path.exists():
@@ -17,8 +17,10 @@ def plant_config(name: str):
     return PlantConfig.load(str(path))
 
 
-# The firmware settings of rig `name` as {setting: value} (softgrip.settings_file format); {} when it has none.
 def settings(name: str) -> dict:
+    """The firmware settings of rig `name` as {setting: value} in SI units (softgrip.settings_file format); {} when it
+    has none.
+    """
     from ...settings_file import read_settings
     path = RIGS / f"{name}.settings.toml"
     return read_settings(path) if path.exists() else {}

@@ -24,6 +24,9 @@ TICK_BUDGET = TICK_CYCLES // 4       # 25 % of the tick: the firmware issue's bu
 
 @dataclass
 class EmulatorStats:
+    """Figures of an emulation run: emulated and wall time (s), speed (x real time), tick cost (CPU cycles) and load,
+    UART and port counters.
+    """
     backend: str
     emulated_s: float
     wall_s: float
@@ -44,8 +47,8 @@ class EmulatorStats:
     stopped: int
 
 
-# Parses "realtime", "max" or a factor like "4" / 4.0 into x-real-time (None = unpaced).
 def parse_speed(speed) -> float | None:
+    """Parses "realtime", "max" or a factor like "4" / 4.0 into x-real-time (None = unpaced)."""
     if speed in (None, "max"):
         return None
     if speed == "realtime":
@@ -59,8 +62,8 @@ def parse_speed(speed) -> float | None:
     return value
 
 
-# Builds the default plant (softgrip.plant) from a config object, a TOML path or None (the paper's rig).
 def make_plant(plant_config=None):
+    """Builds the default plant (softgrip.plant) from a config object, a TOML path or None (the paper's rig)."""
     import tomllib
 
     from ..plant import Plant, PlantConfig
@@ -77,8 +80,8 @@ def make_plant(plant_config=None):
         raise SoftgripError(f"plant config{where}: {exc}".splitlines()[0]) from None
 
 
-# Number of channels of a plant (PlantConfig.channels may be a count or a list of channel configs).
 def plant_channels(plant) -> int:
+    """Number of channels of a plant (its channels attribute, or its config's, as a count or a sequence)."""
     for obj in (plant, getattr(plant, "config", None), getattr(plant, "cfg", None)):
         if obj is None:
             continue
@@ -91,8 +94,8 @@ def plant_channels(plant) -> int:
     raise SoftgripError("cannot tell how many channels the plant has")
 
 
-# True when the plant models 2/2 valve pairs (a supply and an exhaust valve per channel).
 def plant_has_exhaust_pairs(plant) -> bool:
+    """True when the plant models 2/2 valve pairs (a supply and an exhaust valve per channel)."""
     valve = getattr(getattr(plant, "config", None), "valve", None)
     return getattr(valve, "kind", "3/2") == "2/2"
 
@@ -127,6 +130,7 @@ class Emulator:
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> "Emulator":
+        """Starts the harness, the pty and the driver thread (building the plant if none was given); returns self."""
         if self.plant is None:
             self.plant = make_plant(self._plant_config)
         channels = self._channels or plant_channels(self.plant)
@@ -159,10 +163,12 @@ class Emulator:
 
     @property
     def port(self) -> str:
+        """The pty path the host opens as the board's serial port."""
         return self.pty.path
 
     @property
     def channels(self) -> int:
+        """Number of emulated channels."""
         return self.driver.channels
 
     # The driver loop: run queued calls between steps, step, wake waiters whose time has come, repeat.
@@ -187,8 +193,8 @@ class Emulator:
                 _, fut = commands.popleft()
                 fut.set_exception(SoftgripError(f"emulator stopped: {exc}"))
 
-    # Runs fn() in the driver thread between two steps and returns its result.
     def call(self, fn, timeout: float = 30.0):
+        """Runs fn() in the driver thread between two steps and returns its result, waiting at most timeout (s)."""
         self.raise_if_failed()
         if self._thread is None or not self._thread.is_alive():
             return fn()
@@ -196,12 +202,13 @@ class Emulator:
         self._commands.append((fn, fut))
         return fut.result(timeout)
 
-    # Re-raises an error that stopped the driver thread (a harness abort fails the caller, not the suite).
     def raise_if_failed(self) -> None:
+        """Re-raises an error that stopped the driver thread (a harness abort fails the caller, not the suite)."""
         if self._error is not None:
             raise SoftgripError(f"emulator stopped: {self._error}") from self._error
 
     def close(self) -> None:
+        """Stops the driver thread and the harness, closes the pty and removes the temporary EEPROM file."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=10)
@@ -222,37 +229,39 @@ class Emulator:
         except ValueError as exc:
             raise SoftgripError(f"fault {f.name}: {exc}") from None
 
-    # Injects a fault: a plant fault (sensor_open, leak, ...) or link_lost. Channels are numbered from 1.
     def inject_fault(self, name: str, channel: int | None = None, **params) -> None:
+        """Injects a fault: a plant fault (sensor_open, leak, ...; parameters in SI units) or link_lost. Channels are
+        numbered from 1.
+        """
         if name not in FAULTS:
             raise SoftgripError(f"unknown fault {name!r}; known: {', '.join(FAULTS)}")
         self.call(lambda: self._apply_fault(FaultSpec(name, channel, params)))
 
-    # Removes every injected fault (plant faults and link_lost).
     def clear_faults(self) -> None:
+        """Removes every injected fault (plant faults and link_lost)."""
         def clear():
             self.driver.link_lost = False
             self.plant.clear_faults()
         self.call(clear)
 
-    # Presses (True) or releases the e-stop input.
     def set_estop(self, pressed: bool) -> None:
+        """Presses (True) or releases the e-stop input."""
         self.call(lambda: self.harness.set_estop(pressed))
 
-    # Resets the MCU like the RESET pin (MCUSR = EXTRF by default).
     def reset(self, mcusr: int = EXTRF) -> None:
+        """Resets the MCU like the RESET pin (MCUSR = EXTRF by default)."""
         self.call(lambda: self.driver.reset(mcusr))
 
-    # Reads EEPROM bytes of the emulated board.
     def eeprom_read(self, addr: int, n: int) -> bytes:
+        """Reads n EEPROM bytes from addr of the emulated board."""
         return self.call(lambda: self.harness.eeprom_read(addr, n))
 
-    # Writes EEPROM bytes of the emulated board (e.g. to corrupt the settings block).
     def eeprom_write(self, addr: int, data: bytes) -> None:
+        """Writes EEPROM bytes at addr of the emulated board (e.g. to corrupt the settings block)."""
         self.call(lambda: self.harness.eeprom_write(addr, data))
 
-    # Changes the pacing: "realtime", "max" or a factor.
     def set_speed(self, speed) -> None:
+        """Changes the pacing: "realtime", "max" or a factor (x real time)."""
         value = parse_speed(speed)
 
         def apply():
@@ -260,13 +269,15 @@ class Emulator:
             self.driver.repace()
         self.call(apply)
 
-    # Emulated seconds since the harness started.
     @property
     def emulated_time(self) -> float:
+        """Emulated seconds since the harness started, s."""
         return self.harness.cycle / F_CPU
 
-    # Blocks until the emulation has advanced `seconds` of emulated time (woken by the driver thread).
     def wait_emulated(self, seconds: float, timeout: float = 120.0) -> None:
+        """Blocks until the emulation has advanced `seconds` s of emulated time (woken by the driver thread);
+        SoftgripError after timeout s of wall time.
+        """
         end = self.harness.cycle + int(round(seconds * F_CPU))
         deadline = time.monotonic() + timeout
         while self.harness.cycle < end:
@@ -279,23 +290,23 @@ class Emulator:
                 break
             self._wake.wait(0.05)
 
-    # Records every output edge (cycle, kind, value) until stop_recording().
     def start_recording(self) -> None:
+        """Records every output edge (cycle, kind, value) until stop_recording()."""
         self.call(lambda: setattr(self.driver, "history", []))
 
-    # Returns the recorded edges and stops recording.
     def stop_recording(self) -> list:
+        """Returns the recorded edges and stops recording."""
         def take():
             h, self.driver.history = self.driver.history or [], None
             return h
         return self.call(take)
 
-    # Records the plant's true pressures (time s, Pa per channel) after every step until stop_trace().
     def start_trace(self) -> None:
+        """Records the plant's true pressures (time s, Pa gauge per channel) after every step until stop_trace()."""
         self.call(lambda: setattr(self.driver, "trace", []))
 
-    # Returns (times (N,), pressures (N, n_ch)) recorded since start_trace() and stops recording.
     def stop_trace(self):
+        """Returns (times (N,) s, pressures (N, n_ch) Pa gauge) recorded since start_trace() and stops recording."""
         import numpy as np
 
         def take():
@@ -306,8 +317,8 @@ class Emulator:
             return np.zeros(0), np.zeros((0, self.channels))
         return np.array([t for t, _ in tr]), np.array([p for _, p in tr])
 
-    # Emulation figures: tick cost and CPU load, speed, UART and port counters.
     def stats(self) -> EmulatorStats:
+        """Emulation figures: tick cost and CPU load, speed, UART and port counters."""
         s = self.call(self.harness.stats)
         c = self.driver.counters
         wall = time.monotonic() - self._wall0

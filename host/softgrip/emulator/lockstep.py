@@ -109,8 +109,8 @@ class Harness:
         tail = err[-1] if err else "no message"
         return HarnessDied(f"emulator harness exited (code {self.proc.returncode}): {tail}")
 
-    # Runs the MCU for n cycles and collects what it did.
     def advance(self, cycles: int) -> Step:
+        """Runs the MCU for n CPU cycles and collects what it did."""
         self._send(_ADVANCE.pack(b"A", cycles))
         return self._read_until_done()
 
@@ -152,37 +152,37 @@ class Harness:
             else:
                 raise HarnessDied(f"emulator harness protocol error: unexpected byte {bytes([op])!r}")
 
-    # Sets analog input `index` (0..15) to volts.
     def set_analog(self, index: int, volts: float) -> None:
+        """Sets analog input `index` (0..15) to volts (V)."""
         self._send(_ANALOG.pack(b"V", index, max(0, int(round(volts / ADC_UNIT_V)))))
 
-    # Sets several analog inputs at once: (index, volts) pairs.
     def set_analogs(self, volts) -> None:
+        """Sets several analog inputs at once: (index, volts) pairs, V."""
         pack, pending = _ANALOG.pack, self._pending
         for i, v in volts:
             pending += pack(b"V", i, max(0, int(round(v / ADC_UNIT_V))))
 
-    # Sets the ADC reference (AVCC), volts.
     def set_vref(self, volts: float) -> None:
+        """Sets the ADC reference (AVCC), volts (V)."""
         self.set_analog(VREF_INDEX, volts)
 
-    # Queues bytes from the host; the harness delivers them at the UART line rate.
     def uart_in(self, data: bytes) -> None:
+        """Queues bytes from the host; the harness delivers them at the UART line rate."""
         for i in range(0, len(data), 65535):
             part = data[i:i + 65535]
             self._send(b"U" + struct.pack("<H", len(part)) + part)
 
-    # Sets the e-stop input (pressed = pulled low).
     def set_estop(self, pressed: bool) -> None:
+        """Sets the e-stop input (pressed = pulled low)."""
         self._send(b"E" + bytes([0 if pressed else 1]))
 
-    # Resets the MCU with the given MCUSR reset-cause bits (2 = external reset, as DTR does).
     def reset(self, mcusr: int = 2) -> Step:
+        """Resets the MCU with the given MCUSR reset-cause bits (2 = external reset, as DTR does)."""
         self._send(b"X" + bytes([mcusr]))
         return self._read_until_done()
 
-    # Reads the harness counters.
     def stats(self) -> HarnessStats:
+        """Reads the harness counters."""
         self._send(b"S")
         self._flush()
         op = self._read(1)
@@ -190,12 +190,12 @@ class Harness:
             raise HarnessDied(f"emulator harness protocol error: expected stats, got {op!r}")
         return HarnessStats(*struct.unpack("<QQQIIIIIII", self._read(52)))
 
-    # Writes EEPROM bytes (kept across resets inside this harness process).
     def eeprom_write(self, addr: int, data: bytes) -> None:
+        """Writes EEPROM bytes at addr (kept across resets inside this harness process)."""
         self._send(b"W" + struct.pack("<HH", addr, len(data)) + bytes(data))
 
-    # Reads EEPROM bytes.
     def eeprom_read(self, addr: int, n: int) -> bytes:
+        """Reads n EEPROM bytes from addr."""
         self._send(b"R" + struct.pack("<HH", addr, n))
         self._flush()
         if self._read(1) != b"R":
@@ -203,8 +203,8 @@ class Harness:
         (count,) = struct.unpack("<H", self._read(2))
         return self._read(count)
 
-    # Stops the harness process.
     def close(self) -> None:
+        """Stops the harness process."""
         if self.proc.poll() is None:
             try:
                 self._send(b"Q")

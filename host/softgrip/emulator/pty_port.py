@@ -44,8 +44,8 @@ class PtyPort:
         self._poller = select.poll()
         self._poller.register(self.master, select.POLLIN)
 
-    # Polls the open state and the DTR line; returns True exactly when DTR has just risen (the auto-reset edge).
     def poll_dtr(self) -> bool:
+        """Polls the open state and the DTR line; returns True exactly when DTR has just risen (the auto-reset edge)."""
         events = self._poller.poll(0)
         mask = events[0][1] if events else 0
         self.readable = bool(mask & select.POLLIN)
@@ -67,8 +67,8 @@ class PtyPort:
         self.dtr = dtr
         return rose
 
-    # Bytes the host wrote since the last call.
     def read(self) -> bytes:
+        """Bytes the host wrote since the last call."""
         if not self.is_open or not self.readable:
             return b""
         chunks = []
@@ -89,8 +89,8 @@ class PtyPort:
         self.readable = False
         return b"".join(chunks)
 
-    # Hands MCU bytes to the bridge at emulated time `now` (s); they reach the host in the bridge's USB packets.
     def write(self, data: bytes, now: float) -> None:
+        """Hands MCU bytes to the bridge at emulated time `now` (s); they reach the host in the bridge's USB packets."""
         if not self.is_open or not self.dtr:
             self.dropped += len(data)
             return
@@ -99,13 +99,17 @@ class PtyPort:
         self._tx += data
         self.flush_due(now)
 
-    # Sends the waiting bytes when the bridge would: its flush timer expired or its buffer is nearly full.
     def flush_due(self, now: float) -> None:
+        """Sends the waiting bytes when the bridge would at emulated time `now` (s): its flush timer expired or its
+        buffer is nearly full.
+        """
         if self._tx and (len(self._tx) >= USB_NEARLY_FULL or now - self._tx_since >= USB_FLUSH_S):
             self.flush()
 
-    # Writes the waiting bytes towards the host; waits at most `wait` seconds for room, drops (and counts) the rest.
     def flush(self, wait: float = 1.0) -> None:
+        """Writes the waiting bytes towards the host; waits at most `wait` seconds for room, drops (and counts) the
+        rest.
+        """
         view = memoryview(bytes(self._tx))
         self._tx.clear()
         waited = False
@@ -125,8 +129,8 @@ class PtyPort:
                     return
                 raise
 
-    # Closes the pty and removes the link.
     def close(self) -> None:
+        """Closes the pty and removes the link."""
         if self.link and os.path.islink(self.link):
             os.unlink(self.link)
         try:

@@ -15,6 +15,9 @@ CHECK_STRAINS = (1.0, 2.0, 3.0)   # where the small-strain Neo-Hookean is compar
 
 @dataclass
 class Analysis:
+    """The whole analysis of one tensile test: the data, its trimmed curve, the small-strain chain, the fits, the
+    smoothed reference, the recommended fit and why, and the chain's error.
+    """
     data: TensileData
     trimmed: Trimmed
     small: SmallStrain
@@ -25,13 +28,15 @@ class Analysis:
     chain_error: dict          # strain -> (small-strain Neo-Hookean - data) / data, at 100/200/300 % within the data
 
 
-# Runs the whole analysis on a file; keys picks the models (expand "ogden" to both Ogden fits, "all" to every model).
 def analyse_file(path, *, models: str = "all", **read_options) -> Analysis:
+    """Runs the whole analysis on a file; `models` picks the models ("ogden" expands to both Ogden fits, "all" to every
+    model); read_options go to read_tensile (lengths in m).
+    """
     return analyse(read_tensile(path, **read_options), models)
 
 
-# Runs the analysis on data already read.
 def analyse(data: TensileData, models: str = "all") -> Analysis:
+    """Runs the analysis on data already read."""
     keys = model_keys(models)
     cut = trim(data)
     name = data.path.rsplit("/", 1)[-1]
@@ -41,8 +46,8 @@ def analyse(data: TensileData, models: str = "all") -> Analysis:
     return Analysis(data, cut, small, fits, reference, chosen, reason, chain_error(small, reference))
 
 
-# The fit keys for a --model choice.
 def model_keys(models: str) -> tuple[str, ...]:
+    """The fit keys for a --model choice."""
     if models == "all":
         return MODEL_KEYS
     if models == "ogden":
@@ -52,8 +57,10 @@ def model_keys(models: str) -> tuple[str, ...]:
     raise ValueError(f"unknown model {models!r}")
 
 
-# How far the paper's small-strain Neo-Hookean is from the (smoothed) data at 100, 200, 300 % strain.
 def chain_error(small: SmallStrain, reference: Reference) -> dict:
+    """How far the paper's small-strain Neo-Hookean is from the (smoothed) data at 100, 200, 300 % strain: strain ->
+    relative stress error (dimensionless).
+    """
     out = {}
     for strain in CHECK_STRAINS:
         if strain <= reference.strain[-1]:

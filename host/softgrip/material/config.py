@@ -24,15 +24,15 @@ def _toml_value(v) -> str:
     return repr(float(v))
 
 
-# The [material] table's text for a law, with comment lines above it.
 def material_table(law, comments: list[str] = ()) -> str:
+    """The [material] table's text for a law (parameters in Pa), with comment lines above it."""
     lines = [f"# {c}" for c in comments] + ["[material]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in law_to_dict(law).items()]
     return "\n".join(lines) + "\n"
 
 
-# Writes (or replaces) the [material] table of a TOML config file; returns the law read back from it.
 def write_material(path: str | Path, law, comments: list[str] = ()):
+    """Writes (or replaces) the [material] table of a TOML config file; returns the law read back from it."""
     path = Path(path)
     table = material_table(law, comments)
     if path.exists():

@@ -26,9 +26,11 @@ AFTER_BREAK = 10            # samples recorded after the break
 EXAMPLE_PATH = Path(__file__).with_name("data") / "example_tensile.csv"
 
 
-# Generates the example test: returns (time s, displacement mm, force N) rows from the seed.
 def generate(seed: int = SEED, law=EXAMPLE_LAW, noise_n: float = NOISE_N, slack_mm: float = SLACK_MM,
              break_strain: float = BREAK_STRAIN):
+    """Generates the example test: returns (time s, displacement mm, force N) rows from the seed; noise_n in N rms,
+    slack_mm in mm, break_strain dimensionless.
+    """
     rng = np.random.default_rng(seed)
     step = SPEED_MM_MIN / 60.0 / RATE_HZ
     n_load = int(np.floor((slack_mm + break_strain * GAUGE_LENGTH * 1e3) / step)) + 1
@@ -42,8 +44,8 @@ def generate(seed: int = SEED, law=EXAMPLE_LAW, noise_n: float = NOISE_N, slack_
     return time, disp, np.round(force, 4)
 
 
-# The file's comment header: the generating law, its parameters, the noise and the specimen.
 def header(seed: int = SEED) -> str:
+    """The file's comment header: the generating law, its parameters, the noise and the specimen."""
     law = EXAMPLE_LAW
     return "\n".join([
         "# softgrip example tensile test - SYNTHETIC, generated, not measured",
@@ -59,8 +61,8 @@ def header(seed: int = SEED) -> str:
     ])
 
 
-# Writes the example CSV to path.
 def write(path: str | Path, seed: int = SEED) -> Path:
+    """Writes the example CSV (time s, displacement mm, force N) to path; returns the path."""
     path = Path(path)
     time, disp, force = generate(seed)
     rows = [f"{t:.1f},{d:.4f},{f:.4f}" for t, d, f in zip(time, disp, force)]

@@ -30,6 +30,7 @@ MAX_SHIFT = 0.05                     # ...and never more than 5 % strain
 
 @dataclass(frozen=True)
 class Model:
+    """One fittable model: its key, parameter names, each parameter's unit ("Pa" or "") and a short description."""
     key: str                         # the fit's name, e.g. "ogden-2"
     names: tuple[str, ...]           # parameter names, as in the law's config form (ogden: mu1, alpha1, ...)
     units: tuple[str, ...]           # "Pa" or "" for each parameter
@@ -71,15 +72,16 @@ class Fit:
 
     @property
     def valid(self) -> bool:
+        """True when the fit has no problems (the problems list is empty)."""
         return not self.problems
 
-    # Model stress (Pa) at the data's engineering strains (including the fitted zero shift).
     def stress(self, strain) -> np.ndarray:
+        """Model stress (Pa) at the data's engineering strains (including the fitted zero shift)."""
         return self.law.uniaxial(stretch_of(np.asarray(strain, dtype=float), self.shift))
 
 
-# Builds the law of a model from its parameter vector.
 def make_law(key: str, p):
+    """Builds the law of a model from its parameter vector (moduli in Pa, Ogden exponents dimensionless)."""
     p = [float(v) for v in p]
     if key == "neo-hookean":
         return NeoHookean(c10=p[0])
@@ -90,8 +92,8 @@ def make_law(key: str, p):
     return Ogden(mu=tuple(p[0::2]), alpha=tuple(p[1::2]))
 
 
-# Columns of stress per unit of each constant of a linear model, at stretches lam.
 def linear_basis(key: str, lam: np.ndarray) -> np.ndarray:
+    """Columns of nominal stress (Pa per Pa) per unit of each constant of a linear model, at stretches lam."""
     g = 2.0 * (lam - lam ** -2)
     if key == "neo-hookean":
         return g[:, None]
@@ -133,8 +135,8 @@ def _ogden_starts(lam, stress, terms: int, keep: int = 3):
     return [np.ravel(np.column_stack([mu, combo])) for _, combo, mu in scored[:keep]]
 
 
-# Stretch at the data's strains when the true zero strain lies at -shift on the data's axis (slack: no stress).
 def stretch_of(strain: np.ndarray, shift: float) -> np.ndarray:
+    """Stretch at the data's strains when the true zero strain lies at -shift on the data's axis (slack: no stress)."""
     return 1.0 + np.maximum(strain + shift, 0.0)
 
 
@@ -195,8 +197,9 @@ class Reference:
         idx = np.flatnonzero(self.resolvable)
         self.resolvable_from = float(strain[idx[0]]) if idx.size else float("nan")
 
-    # The longest run of resolvable points where the model is within the band, and the fraction within.
     def agreement(self, model_stress: np.ndarray) -> tuple[dict, float]:
+        """The longest run of resolvable points where the model stress (Pa) is within the band, and the fraction within.
+        """
         dev = np.abs(model_stress - self.smooth) / np.maximum(np.abs(self.smooth), 1e-300)
         ok = (dev <= BAND) & self.resolvable
         best, start = (0, -1, -1), None
@@ -219,8 +222,10 @@ class Reference:
         return within, max_dev
 
 
-# Drucker stability: nominal stress rises with stretch in uniaxial and plane-strain tension/compression.
 def stability(law, stretch_max: float) -> tuple[bool, str]:
+    """Drucker stability: nominal stress rises with stretch in uniaxial and plane-strain tension/compression, checked up
+    to stretch_max; returns (stable, note).
+    """
     lam = np.linspace(STABILITY_STRETCH_MIN, stretch_max, 2000)
     for mode in ("uniaxial", "plane_strain"):
         slope = np.gradient(getattr(law, mode)(lam), lam)
@@ -230,8 +235,8 @@ def stability(law, stretch_max: float) -> tuple[bool, str]:
     return True, f"stable in uniaxial and plane-strain stretch {STABILITY_STRETCH_MIN:g}-{stretch_max:.3g}"
 
 
-# Fits one model to strain/stress data and judges it (uncertainty, residual, 5 % range, validity).
 def fit_model(key: str, strain: np.ndarray, stress: np.ndarray, reference: Reference, zero_stderr: float) -> Fit:
+    """Fits one model to strain/stress (Pa) data and judges it (uncertainty, residual, 5 % range, validity)."""
     spec = MODELS[key]
     limit = min(SHIFT_LIMIT * zero_stderr, MAX_SHIFT)
     q, jac, ssr = _solve(key, strain, stress, reference.raw_noise / zero_stderr, limit)
@@ -267,14 +272,18 @@ def fit_model(key: str, strain: np.ndarray, stress: np.ndarray, reference: Refer
                within, stable, stable_note, not weak, sig_note, shift, shift_err, problems)
 
 
-# Fits the chosen models (all five by default); zero_stderr is the toe compensation's standard error.
 def fit_all(strain, stress, noise: float, zero_stderr: float, keys=MODEL_KEYS) -> tuple[list[Fit], Reference]:
+    """Fits the chosen models (all five by default) to strain/stress (Pa); noise is the stress noise (Pa rms),
+    zero_stderr the toe compensation's standard error (strain).
+    """
     reference = Reference(strain, stress, noise)
     return [fit_model(k, strain, stress, reference, zero_stderr) for k in keys], reference
 
 
-# Picks the model to use: the lowest BIC among physically valid fits with all parameters significant.
 def recommend(fits: list[Fit]) -> tuple[Fit, str]:
+    """Picks the model to use: the lowest BIC among physically valid fits with all parameters significant; returns (fit,
+    reason).
+    """
     valid = sorted((f for f in fits if f.valid), key=lambda f: f.bic)
     rejected = "; ".join(f"{f.key}: {', '.join(f.problems)}" for f in fits if not f.valid)
     if not valid:

@@ -22,13 +22,16 @@ class NeoHookean:
 
     @property
     def shear_modulus(self) -> float:
+        """Initial shear modulus G, Pa."""
         return 2.0 * self.c10
 
     def uniaxial(self, stretch):
+        """Nominal (engineering) stress, Pa, in incompressible uniaxial tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * self.c10 * (lam - lam ** -2)
 
     def plane_strain(self, stretch):
+        """Nominal stress, Pa, in incompressible plane-strain (pure shear) tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * self.c10 * (lam - lam ** -3)
 
@@ -42,13 +45,16 @@ class MooneyRivlin:
 
     @property
     def shear_modulus(self) -> float:
+        """Initial shear modulus G, Pa."""
         return 2.0 * (self.c10 + self.c01)
 
     def uniaxial(self, stretch):
+        """Nominal (engineering) stress, Pa, in incompressible uniaxial tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * (lam - lam ** -2) * (self.c10 + self.c01 / lam)
 
     def plane_strain(self, stretch):
+        """Nominal stress, Pa, in incompressible plane-strain (pure shear) tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * (self.c10 + self.c01) * (lam - lam ** -3)
 
@@ -63,6 +69,7 @@ class Yeoh:
 
     @property
     def shear_modulus(self) -> float:
+        """Initial shear modulus G, Pa."""
         return 2.0 * self.c10
 
     def _dw_di1(self, i1):
@@ -70,10 +77,12 @@ class Yeoh:
         return self.c10 + 2.0 * self.c20 * x + 3.0 * self.c30 * x * x
 
     def uniaxial(self, stretch):
+        """Nominal (engineering) stress, Pa, in incompressible uniaxial tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * (lam - lam ** -2) * self._dw_di1(lam ** 2 + 2.0 / lam)
 
     def plane_strain(self, stretch):
+        """Nominal stress, Pa, in incompressible plane-strain (pure shear) tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return 2.0 * (lam - lam ** -3) * self._dw_di1(lam ** 2 + 1.0 + lam ** -2)
 
@@ -87,13 +96,16 @@ class Ogden:
 
     @property
     def shear_modulus(self) -> float:
+        """Initial shear modulus G, Pa."""
         return float(sum(self.mu))
 
     def uniaxial(self, stretch):
+        """Nominal (engineering) stress, Pa, in incompressible uniaxial tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return sum(2.0 * m / a * (lam ** (a - 1.0) - lam ** (-a / 2.0 - 1.0)) for m, a in zip(self.mu, self.alpha))
 
     def plane_strain(self, stretch):
+        """Nominal stress, Pa, in incompressible plane-strain (pure shear) tension at stretch (dimensionless)."""
         lam = np.asarray(stretch, dtype=float)
         return sum(2.0 * m / a * (lam ** (a - 1.0) - lam ** (-a - 1.0)) for m, a in zip(self.mu, self.alpha))
 
@@ -101,20 +113,21 @@ class Ogden:
 LAWS = {"neo-hookean": NeoHookean, "mooney-rivlin": MooneyRivlin, "yeoh": Yeoh, "ogden": Ogden}
 
 
-# The paper's silicone: E = 0.67441 MPa, Poisson 0.48 -> G = E / (2 (1 + nu)), C10 = G / 2.
 def paper_silicone() -> NeoHookean:
+    """The paper's silicone: E = 0.67441 MPa, Poisson 0.48 -> G = E / (2 (1 + nu)), C10 = G / 2 (Pa)."""
     g = PAPER_E / (2.0 * (1.0 + PAPER_POISSON))
     return NeoHookean(c10=g / 2.0)
 
 
-# Serialises a law for the plant's TOML config: {"model": name, <parameters>}.
 def law_to_dict(law) -> dict:
+    """Serialises a law for the plant's TOML config: {"model": name, <parameters>} (moduli in Pa)."""
     d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(law).items() if k != "name"}
     return {"model": law.name, **d}
 
 
-# Builds a law from its config form; unknown models, unknown or missing parameters raise ValueError.
 def law_from_dict(d: dict):
+    """Builds a law from its config form (moduli in Pa); unknown models, unknown or missing parameters raise ValueError.
+    """
     d = dict(d)
     model = d.pop("model", "neo-hookean")
     if model not in LAWS:

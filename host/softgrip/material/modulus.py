@@ -33,19 +33,21 @@ class SmallStrain:
     c10: float                # Pa
     d1: float = 0.0
 
-    # The Neo-Hookean law this chain gives (the paper's model of the material).
     def law(self) -> NeoHookean:
+        """The Neo-Hookean law this chain gives (the paper's model of the material)."""
         return NeoHookean(c10=self.c10)
 
 
-# The paper's chain from a Young's modulus: returns (G, C10) with G = E / (2 (1 + nu)), C10 = G / 2.
 def youngs_to_neo_hookean(youngs: float, poisson: float = PAPER_POISSON) -> tuple[float, float]:
+    """The paper's chain from a Young's modulus (Pa): returns (G, C10) in Pa with G = E / (2 (1 + nu)), C10 = G / 2."""
     shear = youngs / (2.0 * (1.0 + poisson))
     return shear, shear / 2.0
 
 
-# Young's modulus as the initial tangent over 0-10 % strain; refuses a curve without a linear start.
 def small_strain(strain: np.ndarray, stress: np.ndarray, poisson: float = PAPER_POISSON, name: str = "data") -> SmallStrain:
+    """Young's modulus (Pa) as the initial tangent over 0-10 % strain of stress (Pa); refuses a curve without a linear
+    start.
+    """
     sel = (strain > 0) & (strain <= SMALL_STRAIN)
     if np.count_nonzero(sel) < MIN_LINEAR_POINTS:
         raise SoftgripError(f"{name}: no linear start, only {np.count_nonzero(sel)} points between 0 and "

@@ -18,8 +18,8 @@ COLORS = {"neo-hookean": "tab:blue", "mooney-rivlin": "tab:orange", "yeoh": "tab
           "ogden-1": "tab:purple", "ogden-2": "tab:red"}
 
 
-# Draws the four panels and writes the PNG.
 def plot(a: Analysis, path: str | Path) -> Path:
+    """Draws the four panels of an analysis and writes the PNG; returns its path."""
     path = Path(path)
     fig, axes = plt.subplots(2, 2, figsize=(13, 9), gridspec_kw={"width_ratios": [1, 1.6]})
     _raw(a, axes[0, 0])

@@ -22,8 +22,8 @@ def _pct(x: float | None) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.3g} %"
 
 
-# The analysis as a JSON-ready dict (SI units).
 def to_json(a: Analysis) -> dict:
+    """The analysis as a JSON-ready dict (SI units)."""
     d, t, s = a.data, a.trimmed, a.small
     out = {
         "file": d.path,
@@ -76,8 +76,8 @@ def _fit_json(f: Fit, gauge_length: float) -> dict:
     }
 
 
-# The analysis as the text report printed by `softgrip material fit`.
 def to_text(a: Analysis) -> str:
+    """The analysis as the text report printed by `softgrip material fit` (mm, kPa, MPa, N as labelled)."""
     d, t, s = a.data, a.trimmed, a.small
     lines = [f"softgrip material fit: {d.path}"]
     cols = ", ".join(f"{c['header']!r} as {q} [{c['unit']}]" for q, c in d.columns.items())

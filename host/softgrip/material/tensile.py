@@ -44,6 +44,7 @@ _BRACKETED = re.compile(r"^\s*(.*?)\s*[\[(]\s*([^\])]*?)\s*[\])]\s*$")
 
 @dataclass
 class Column:
+    """A header cell recognised: its text, the quantity it holds (or None) and the unit as written (or None)."""
     header: str            # the header text as written
     quantity: str | None   # force, displacement, stress, strain, time, or None if not recognised
     unit: str | None       # unit as written (None if the header has none)
@@ -65,19 +66,20 @@ class TensileData:
 
     @property
     def area(self) -> float:
+        """Specimen cross-section, width x thickness, m^2."""
         return self.width * self.thickness
 
-    # Force (N) for each row: the nominal stress times the specimen's cross-section.
     def force(self) -> np.ndarray:
+        """Force (N) for each row: the nominal stress (Pa) times the specimen's cross-section (m^2)."""
         return self.stress * self.area
 
-    # Displacement (m) for each row: the engineering strain times the gauge length.
     def displacement(self) -> np.ndarray:
+        """Displacement (m) for each row: the engineering strain times the gauge length."""
         return self.strain * self.gauge_length
 
 
-# Splits a header cell into its name and unit: "Force [N]" -> ("force", "N"), "force_N" -> ("force", "N").
 def split_header(text: str) -> tuple[str, str | None]:
+    """Splits a header cell into its name and unit: "Force [N]" -> ("force", "N"), "force_N" -> ("force", "N")."""
     m = _BRACKETED.match(text)
     if m:
         return _normal(m.group(1)), m.group(2) or None
@@ -97,8 +99,8 @@ def _normal(text: str) -> str:
     return re.sub(r"[\s\-]+", "_", text.strip().lower())
 
 
-# Recognises a header cell as a quantity with (maybe) a unit.
 def parse_column(text: str) -> Column:
+    """Recognises a header cell as a quantity with (maybe) a unit."""
     name, unit = split_header(text)
     for quantity, words in ALIASES.items():
         if name in words:
@@ -106,8 +108,8 @@ def parse_column(text: str) -> Column:
     return Column(text.strip(), None, unit)
 
 
-# The factor from a unit as written to SI for a quantity; raises SoftgripError naming the column.
 def unit_factor(quantity: str, unit: str, header: str) -> float:
+    """The factor from a unit as written to SI for a quantity; raises SoftgripError naming the column."""
     key = unit.strip().lower().replace("µ", "u").replace(" ", "")
     table = UNITS[quantity]
     if key not in table:
@@ -148,10 +150,12 @@ def _choose(columns: list[Column], chosen: dict[str, str]) -> dict[str, int]:
     return picks
 
 
-# Reads a tensile test: returns strain and stress (SI) with the specimen geometry used.
 def read_tensile(path: str | Path, *, gauge_length: float = GAUGE_LENGTH, width: float = WIDTH,
                  thickness: float = THICKNESS, columns: dict[str, str] | None = None,
                  units: dict[str, str] | None = None) -> TensileData:
+    """Reads a tensile test: returns strain and stress (Pa) with the specimen geometry used (gauge_length, width,
+    thickness in m).
+    """
     path = Path(path)
     for what, value in (("gauge length", gauge_length), ("width", width), ("thickness", thickness)):
         if not value > 0:

@@ -37,21 +37,23 @@ class Trimmed:
     end_note: str             # how the record ends (fracture or not)
 
 
-# Robust rms of white noise from second differences (insensitive to the curve's own bend and to kinks).
 def noise_level(y: np.ndarray) -> float:
+    """Robust rms of white noise in y (same unit as y) from second differences (insensitive to the curve's own bend and
+    to kinks).
+    """
     d2 = np.diff(y, 2)
     if d2.size < 3:
         return 0.0
     return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
 
 
-# Percent text of a strain.
 def pct(strain: float) -> str:
+    """Percent text of a strain."""
     return f"{100.0 * strain:.3g} %"
 
 
-# Checks and trims a raw curve; raises SoftgripError with the location of anything that is not one loading ramp.
 def trim(data: TensileData) -> Trimmed:
+    """Checks and trims a raw curve; raises SoftgripError with the location of anything that is not one loading ramp."""
     x, y, line, name = data.strain, data.stress, data.line, data.path.rsplit("/", 1)[-1]
     n = len(x)
     if n < MIN_POINTS:

@@ -96,8 +96,10 @@ class TelemetryDecoder:
     def __init__(self):
         self._structs: dict[int, struct.Struct] = {}
 
-    # Decodes one TELEMETRY payload into a Telemetry (DecodeError when the length fits no channel count).
     def decode(self, payload: bytes, received: float = 0.0) -> Telemetry:
+        """Decodes one TELEMETRY payload into a Telemetry (SI units) received at `received` (host time, s); DecodeError
+        when the length fits no channel count.
+        """
         st = self._structs.get(len(payload))
         if st is None:
             extra = len(payload) - SPEC.fixed.size

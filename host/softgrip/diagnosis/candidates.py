@@ -16,6 +16,9 @@ from ..plant import PlantConfig
 
 @dataclass(frozen=True)
 class Param:
+    """One parameter of a candidate effect: name, unit, bounds, neutral value (the effect absent), scope, meaning and
+    typical deviation (its unit).
+    """
     name: str
     unit: str
     lo: float
@@ -28,6 +31,9 @@ class Param:
 
 @dataclass
 class Candidate:
+    """One candidate effect of the library: its subsystem, kind (plant or output), parameters, the signals it can change
+    and how it is applied.
+    """
     name: str
     subsystem: str                 # sensor, valve, tubing, chamber, finger mechanics, pump
     kind: str                      # "plant" or "output"
@@ -148,8 +154,10 @@ def _payload(sig, v, ctx):
     sig["angle"] = th
 
 
-# Tip lever of a constant-curvature arc of unit length bent by theta, mounted `mount` rad below the horizontal.
 def payload_lever(theta, mount) -> np.ndarray:
+    """Tip lever (in units of the arc length) of a constant-curvature arc of unit length bent by theta (rad), mounted
+    `mount` rad below the horizontal.
+    """
     t = np.asarray(theta, dtype=float)
     small = np.abs(t) < 1e-6
     ts = np.where(small, 1.0, t)
@@ -158,8 +166,8 @@ def payload_lever(theta, mount) -> np.ndarray:
     return np.cos(mount) * sinc + np.sin(mount) * vers
 
 
-# Play (backlash) operator of half-width r: the output follows x but lags by r when x reverses.
 def play(x: np.ndarray, r: float) -> np.ndarray:
+    """Play (backlash) operator of half-width r (unit of x): the output follows x but lags by r when x reverses."""
     y = np.empty_like(x)
     prev = float(x[0])
     xs = x.tolist()
@@ -172,8 +180,9 @@ def play(x: np.ndarray, r: float) -> np.ndarray:
     return y
 
 
-# The library for a plant config (bounds and neutral values refer to its nominal parameters).
 def library(cfg: PlantConfig) -> list[Candidate]:
+    """The candidate library for a plant config (bounds and neutral values refer to its nominal parameters; SI units).
+    """
     v, t = cfg.valve, cfg.tube
     return [
         Candidate("sensor_offset_gain", "sensor", "output",

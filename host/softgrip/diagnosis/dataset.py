@@ -23,6 +23,9 @@ SIGNALS = ("pressure", "angle", "supply")
 
 @dataclass
 class Entry:
+    """One log in the dataset: its data, its simulator, the fitting and scoring rows, the nominal nuisance and the
+    model-error terms per signal.
+    """
     log: LogData
     sim: Simulator
     fit: np.ndarray        # (N,) bool rows used for fitting
@@ -69,15 +72,18 @@ class Dataset:
         model_error(self)
 
     def clear_cache(self) -> None:
+        """Forgets every cached replay."""
         self._cache.clear()
 
-    # The nuisance of every log fitted for `model` (nuisance.fit_nuisance), from `start` if given.
     def fit_nuisance(self, model=(), start=None) -> list:
+        """The nuisance of every log fitted for `model` (nuisance.fit_nuisance), from `start` if given."""
         return fit_nuisance(self, model, start)
 
     # --- replay and signals ------------------------------------------------------------------------
-    # Simulated signals at the log rows for a model (list of (Candidate, values)) and ticks n_ticks.
     def simulate(self, k: int, model, n_ticks: int | None = None, phase=None) -> dict:
+        """Simulated signals (pressure Pa gauge, angle rad, supply Pa gauge) at the log rows of entry k for a model
+        (list of (Candidate, values)), over n_ticks 1 ms ticks, with the nuisance `phase` (None: the nominal fit's).
+        """
         e = self.entries[k]
         nu = e.nuis0 if phase is None else phase
         ge, ce = {}, {}
@@ -120,8 +126,8 @@ class Dataset:
         sig["rows"] = rows
         return sig
 
-    # Measured signals of entry k (rows), the simulated ones and both period-averaged.
     def compare(self, k: int, model, n_ticks: int | None = None, phase=None) -> dict:
+        """Measured signals of entry k (rows), the simulated ones and both period-averaged (SI units)."""
         e = self.entries[k]
         sim = self.simulate(k, model, n_ticks, phase)
         rows = sim["rows"]
@@ -140,10 +146,11 @@ class Dataset:
             out[s] = (_period_mean(meas, m), uniform_filter1d(simv, m, axis=0, mode="nearest"))
         return out
 
-    # Normalised residual (floor units) over the role's rows: vector, channel id per element (-1 shared),
-    # and the row index of each element.
-    # phases: per entry, the Nuisance to replay with (None: the nominal fit's).
     def residual(self, model, role: str, phases=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Normalised residual (floor units) over the role's rows: vector, channel id per element (-1 shared), the row
+        index and the entry of each element. phases: per entry, the Nuisance to replay with (None: the nominal
+        fit's).
+        """
         parts, chans, rowid, entry = [], [], [], []
         for k, e in enumerate(self.entries):
             mask = e.fit if role == "fit" else e.hold
@@ -173,14 +180,15 @@ class Dataset:
             return np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros(0, int)
         return np.concatenate(parts), np.concatenate(chans), np.concatenate(rowid), np.concatenate(entry)
 
-    # Per-row scale (signal units) of the residual of entry k: noise floor and model uncertainty combined.
     def scale(self, k: int, s: str, rows) -> np.ndarray:
+        """Per-row scale (signal units: Pa, rad) of the residual of entry k: noise floor and model uncertainty combined.
+        """
         e = self.entries[k]
         v = e.var[s][rows] if e.var is not None else 0.0
         return np.sqrt(self.floor[s] ** 2 + v)
 
-# Quasi-static angle (rad) per channel at pressures p (rows, n_ch) from the plant's angle tables.
 def quasi_static_angle(plant, p) -> np.ndarray:
+    """Quasi-static angle (rad) per channel at gauge pressures p (Pa; rows, n_ch) from the plant's angle tables."""
     from ..plant import layout as L
     out = np.empty_like(p)
     for c in range(p.shape[1]):

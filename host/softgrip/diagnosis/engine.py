@@ -23,6 +23,9 @@ PAIR_PARTNERS = 5      # the best single effect is paired with each of the next 
 
 @dataclass
 class Diagnosis:
+    """The result of a diagnosis: verdict, confidence, chosen effects, the fitted baseline, choice and ranking, where
+    the gap lies before and after, transfer figure and run time (s).
+    """
     verdict: str                    # "no significant gap", "explained", "partly explained", "unexplained"
     confidence: str                 # "high", "medium", "low"
     effects: list                   # chosen effect names (the stronger first)
@@ -40,6 +43,7 @@ class Diagnosis:
     summary: str = ""
 
     def to_dict(self) -> dict:
+        """The diagnosis as a JSON-ready dict (softgrip.diagnosis.jsonout)."""
         from .jsonout import to_dict
         return to_dict(self)
 
@@ -85,11 +89,13 @@ def _cost_order(cand) -> int:
     return 0 if cand.kind == "plant" else 1
 
 
-# Diagnoses fitting logs (paths or LogData) against the plant config, scoring on holdout logs or segments.
-# workers: processes for the candidate fits (default: up to 2, the cores the speed target names);
-# candidates: names to try (default: the whole library); progress: callable(str) for progress lines.
 def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 60.0,
              workers: int | None = None, candidates=None, progress=None) -> Diagnosis:
+    """Diagnoses fitting logs (paths or LogData) against the plant config, scoring on holdout logs or segments.
+    fit_seconds: seconds (s) of each log the fits replay; workers: processes for the candidate fits (default: up to
+    2, the cores the speed target names); candidates: names to try (default: the whole library); progress:
+    callable(str) for progress lines.
+    """
     t0 = time.perf_counter()
     say = progress or (lambda text: None)
     cfg = config or PlantConfig()

@@ -16,6 +16,9 @@ REFIT_NFEV = 6         # least-squares evaluations after a phase refit
 
 @dataclass
 class Fitted:
+    """One fitted model: its candidates and values (SI units), normalised RMS on the fitting and held-out rows, free
+    parameters, evaluations, per-log nuisance and significance against the nominal model.
+    """
     candidates: list
     values: list                    # per candidate: {param: float or per-channel array}
     fit_rms: float                  # normalised RMS on the fitting rows
@@ -28,15 +31,17 @@ class Fitted:
 
     @property
     def names(self) -> list[str]:
+        """Names of the model's candidates."""
         return [c.name for c in self.candidates]
 
     @property
     def model(self) -> list:
+        """The model as (Candidate, values) pairs."""
         return list(zip(self.candidates, self.values))
 
-    # Ranking score: held-out RMS with a small complexity penalty per free parameter.
     @property
     def score(self) -> float:
+        """Ranking score: held-out RMS (floor units) with a small complexity penalty per free parameter."""
         return self.hold_rms * (1.0 + 0.02 * self.n_free)
 
 
@@ -75,13 +80,14 @@ def _values(cands, slots, x, n_ch, start=None):
     return vals
 
 
-# Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted.
-# free_from: candidates before this index keep their `start` values (forward selection adds one effect).
-# Each log's PWM phase is refitted with a candidate that retimes the response (PHASE_ROUNDS alternations).
-# role "hold" fits on the held-out rows instead (the transfer check: how much better would they be fitted there);
-# local: from `start` only, nuisance kept (no declared start points, no phase refits).
 def fit(ds: Dataset, cands: list[Candidate], start: list | None = None, max_nfev: int = 10,
         free_from: int = 0, phases: list | None = None, role: str = "fit", local: bool = False) -> Fitted:
+    """Fits candidates (joint parameters) starting from `start` values (or neutral); returns a Fitted. free_from:
+    candidates before this index keep their `start` values (forward selection adds one effect). Each log's PWM phase
+    is refitted with a candidate that retimes the response (PHASE_ROUNDS alternations). role "hold" fits on the held-
+    out rows instead (the transfer check: how much better would they be fitted there); local: from `start` only,
+    nuisance kept (no declared start points, no phase refits).
+    """
     phases = [e.nuis0 for e in ds.entries] if phases is None else list(phases)
     slots = _slots(cands, ds.active, free_from)
     n_ch = ds.channels

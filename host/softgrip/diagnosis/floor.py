@@ -13,14 +13,15 @@ SHIFT_TICKS = 2       # ticks of the +- command shift that measures the frame-ti
 CORRECTION_DOUBT = 0.5  # share of the discretisation correction kept as model uncertainty
 
 
-# Model-error terms of each entry from the nominal replay: a discretisation correction (Richardson:
-# twice the change from halving the sub-step), the variance of the frame-timing uncertainty (each
-# command change is known only to within a row interval: uniform, variance row^2 / 12) and, for rows
-# in closed-loop modes, the square of the difference between the held and interpolated duty rebuilds plus
-# the square of half the difference between the replays with the lower and with the higher neighbouring
-# row latched at every period start (what the log cannot tell; large where the duty dithers across a
-# min-pulse rounding step, e.g. a PID holding near full duty: on-time period - min_pulse or the whole period).
 def model_error(ds) -> None:
+    """Sets the model-error terms of each entry from the nominal replay: a discretisation correction (Richardson: twice
+    the change from halving the sub-step), the variance of the frame-timing uncertainty (each command change is known
+    only to within a row interval: uniform, variance row^2 / 12) and, for rows in closed-loop modes, the square of
+    the difference between the held and interpolated duty rebuilds plus the square of half the difference between the
+    replays with the lower and with the higher neighbouring row latched at every period start (what the log cannot
+    tell; large where the duty dithers across a min-pulse rounding step, e.g. a PID holding near full duty: on-time
+    period - min_pulse or the whole period).
+    """
     for k, e in enumerate(ds.entries):
         e.corr = None
         sim = e.sim
@@ -65,8 +66,8 @@ def model_error(ds) -> None:
     ds.clear_cache()
 
 
-# Noise-and-quantisation floor (signal units) of the period-averaged comparison, from the data.
 def noise_floor(ds) -> tuple[dict, dict]:
+    """Noise-and-quantisation floor (signal units: Pa, rad) of the period-averaged comparison, from the data."""
     sig_p, sig_a, sig_s = [], [], []
     lsb = 1.0 / (1024.0 * ds.entries[0].log.setting("sensor_slope"))
     m = ds.period_rows[0]

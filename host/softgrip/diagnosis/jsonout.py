@@ -20,8 +20,9 @@ def _plain(v):
     return v
 
 
-# One fitted model: effects, parameters (per channel lists), RMS and shrink against the baseline.
 def fitted_dict(f, ds) -> dict:
+    """One fitted model: effects, parameters (per channel lists, with their units), RMS and shrink against the baseline.
+    """
     sig, shrink, p = f.vs_base
     effects = []
     for cand, vals in f.model:
@@ -38,6 +39,9 @@ def fitted_dict(f, ds) -> dict:
 
 
 def to_dict(d) -> dict:
+    """A Diagnosis as a JSON-ready dict (schema, verdict, floor in Pa and rad, data, models); RMS figures in noise-floor
+    units.
+    """
     ds = d.dataset
     out = {
         "schema": SCHEMA,

@@ -32,9 +32,10 @@ class LogData:
     continuous: np.ndarray | None = None
     exhaust: np.ndarray | None = None
 
-    # Value of a firmware setting for channel ch (0-based; per-channel settings are lists in the sidecar),
-    # the firmware's default (the schema's table) when the sidecar does not give it.
     def setting(self, name: str, ch: int = 0) -> float:
+        """Value (SI unit) of a firmware setting for channel ch (0-based; per-channel settings are lists in the
+        sidecar), the firmware's default (the schema's table) when the sidecar does not give it.
+        """
         v = self.settings.get(name, SETTINGS[name].default)
         if isinstance(v, (list, tuple)):
             v = v[min(ch, len(v) - 1)] if v else SETTINGS[name].default
@@ -42,22 +43,25 @@ class LogData:
 
     @property
     def channels(self) -> int:
+        """Number of channels in the log."""
         return self.pressure.shape[1]
 
     @property
     def rate(self) -> float:
+        """Row rate, Hz (1 / the median row interval)."""
         return 1.0 / float(np.median(np.diff(self.time))) if len(self.time) > 1 else 1.0
 
     @property
     def duration(self) -> float:
+        """Time from the first row to the last, s."""
         return float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
 
-    # Per-channel true when the channel's valve was ever commanded (an idle channel says nothing).
     def active(self) -> np.ndarray:
+        """Per-channel true when the channel's valve was ever commanded (an idle channel says nothing)."""
         return np.nanmax(self.duty, axis=0) > 0.0
 
-    # The sub-log of rows with i0 <= index < i1 (time restarts at the first kept row only if rebase).
     def slice(self, i0: int, i1: int) -> "LogData":
+        """The sub-log of rows with i0 <= index < i1 (times kept as they are)."""
         cut = lambda a: None if a is None else a[i0:i1]
         return LogData(self.name, self.time[i0:i1], self.duty[i0:i1], self.pump[i0:i1], self.pressure[i0:i1],
                        cut(self.angle), cut(self.supply), dict(self.settings), list(self.notes),
@@ -81,8 +85,10 @@ def _settings(meta: dict) -> dict:
     return out
 
 
-# Converts a softgrip.logs.Log into LogData; raises SoftgripError when it cannot be replayed.
 def from_log(log: Log) -> LogData:
+    """Converts a softgrip.logs.Log into LogData (SI units, time from 0); raises SoftgripError when it cannot be
+    replayed.
+    """
     name = Path(log.path).name
     if len(log) < 20:
         raise SoftgripError(f"{name}: only {len(log)} rows; the diagnosis needs at least 20")
@@ -147,6 +153,6 @@ def _fill(a: np.ndarray) -> np.ndarray:
     return a
 
 
-# Reads one log file.
 def load(path) -> LogData:
+    """Reads one log file into LogData."""
     return from_log(read_log(path))

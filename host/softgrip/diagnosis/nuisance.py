@@ -25,18 +25,21 @@ class Nuisance:
     interpolate: bool = False
 
     def key(self) -> tuple:
+        """A hashable key of the nuisance: the phases (ticks), the initial supply rounded to 1 Pa, the duty rule."""
         return tuple(int(x) for x in self.phase) + (round(float(self.supply0)), bool(self.interpolate))
 
     def same(self, other: "Nuisance") -> bool:
+        """True when both nuisances have the same key."""
         return self.key() == other.key()
 
 
-# Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel
-# (grid, then 1-tick refinement; for closed-loop logs with both duty rebuild rules, keeping the better),
-# then the initial supply pressure (grid, then Brent; kept at 0 unless that helps by more than 2 %).
-# The nominal model's become each entry's nuis0. From `start` (a refit with a candidate) only the phase moves,
-# by up to LOCAL_TICKS, with the start's duty rule and initial supply.
 def fit_nuisance(ds, model=(), start=None) -> list:
+    """Fits each log's Nuisance for `model` on its first PHASE_WINDOW seconds: the soft-PWM phase per channel (grid,
+    then 1-tick refinement; for closed-loop logs with both duty rebuild rules, keeping the better), then the initial
+    supply pressure (Pa gauge; grid, then Brent; kept at 0 unless that helps by more than 2 %). The nominal model's
+    become each entry's nuis0. From `start` (a refit with a candidate) only the phase moves, by up to LOCAL_TICKS,
+    with the start's duty rule and initial supply.
+    """
     out = []
     for k, e in enumerate(ds.entries):
         P = e.sim.period

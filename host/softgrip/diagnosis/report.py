@@ -10,8 +10,8 @@ import numpy as np
 from ..errors import SoftgripError
 
 
-# Writes DIR/report.md, DIR/diagnosis.json and the plots; returns the markdown path.
 def write_report(d, folder) -> Path:
+    """Writes DIR/report.md, DIR/diagnosis.json and the plots; returns the markdown path."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

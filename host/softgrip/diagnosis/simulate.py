@@ -46,8 +46,8 @@ class Simulator:
         self._coils = None
         self.set_shift(0, force=True)
 
-    # Valve states (n_ticks, n) for the current phases: supply valves, and exhaust valves or None (3/2 rigs).
     def coils(self):
+        """Valve states (n_ticks, n) for the current phases: supply valves, and exhaust valves or None (3/2 rigs)."""
         if self._coils is None:
             cols, ex = [], []
             for c in range(self.log.channels):
@@ -66,16 +66,18 @@ class Simulator:
         return self._coils
 
     def set_phase(self, phase) -> None:
+        """Sets the soft-PWM phase per channel (ticks, taken modulo the PWM period)."""
         phase = np.asarray(phase, dtype=int) % self.period
         if self._coils is not None and np.array_equal(phase, self.phase):
             return
         self.phase = phase
         self._coils = None
 
-    # Moves every logged command change by `ticks` (the frame-timing sensitivity of the replay); with
-    # interpolate, the duty of rows the firmware recomputes every tick is interpolated between rows; with
-    # bracket -1 / +1 it is the lower / higher of the two rows around the tick (commands.duty_at_ticks).
     def set_shift(self, ticks: int, interpolate: bool = False, bracket: int = 0, force: bool = False) -> None:
+        """Moves every logged command change by `ticks` 1 ms ticks (the frame-timing sensitivity of the replay); with
+        interpolate, the duty of rows the firmware recomputes every tick is interpolated between rows; with bracket
+        -1 / +1 it is the lower / higher of the two rows around the tick (commands.duty_at_ticks).
+        """
         if not force and ticks == self.shift and interpolate == self.interpolate and bracket == self.bracket:
             return
         self.shift, self.interpolate, self.bracket = int(ticks), bool(interpolate), int(bracket)
@@ -87,10 +89,12 @@ class Simulator:
         self.pump_ticks = duty_at_ticks(lg.time, lg.pump[:, None], self.n_ticks, off)[:, 0]
         self._coils = None
 
-    # Replays ticks [0, n_ticks) with global config edits {path: value} and per-channel overrides
-    # {path: [value per channel]}; returns tick-rate arrays: reading (Pa), angle (rad), supply (Pa).
     def run(self, global_edits: dict | None = None, channel_edits: dict | None = None,
             n_ticks: int | None = None, substep: float | None = None) -> dict:
+        """Replays ticks [0, n_ticks) with global config edits {path: value} and per-channel overrides {path: [value per
+        channel]} (SI units), at plant sub-step substep (s); returns tick-rate arrays: reading (Pa gauge), angle
+        (rad), supply (Pa gauge).
+        """
         n_ticks = self.n_ticks if n_ticks is None else min(n_ticks, self.n_ticks)
         cfg_new = copy.deepcopy(self.config)
         cfg_new.max_substep = substep or self.substep

@@ -15,9 +15,10 @@ MIN_BLOCK = 0.5       # s, the shortest block (several PWM periods and sensor ti
 BLOCKS_WANTED = 12    # blocks the held-out data are cut into at least, while blocks stay >= MIN_BLOCK
 
 
-# The roles of the logs -- [(log, "fit" | "hold" | "split")] -- and a sentence saying how they were split:
-# held-out logs if given, else the last of several logs, else one log cut in two.
 def assign(logs: list, holdout: list, fit_seconds: float) -> tuple[list, str]:
+    """The roles of the logs -- [(log, "fit" | "hold" | "split")] -- and a sentence saying how they were split: held-out
+    logs if given, else the last of several logs, else one log cut in two (fitting on at most fit_seconds s).
+    """
     if holdout:
         return ([(lg, "fit") for lg in logs] + [(lg, "hold") for lg in holdout],
                 f"{len(logs)} fitting log(s), {len(holdout)} held-out log(s)")
@@ -28,8 +29,10 @@ def assign(logs: list, holdout: list, fit_seconds: float) -> tuple[list, str]:
             f"one log: fitted on the first part (up to {fit_seconds:.0f} s, at most half), scored on the rest")
 
 
-# Fitting and held-out row masks (N,) of one log in its role.
 def row_masks(lg: LogData, role: str, fit_seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Fitting and held-out row masks (N,) of one log in its role (a split log is cut at fit_seconds s or half its
+    duration).
+    """
     ok = (lg.time >= WARMUP) & ~jump_rows(lg)
     if role == "fit":
         return ok, np.zeros_like(ok)
@@ -39,14 +42,15 @@ def row_masks(lg: LogData, role: str, fit_seconds: float) -> tuple[np.ndarray, n
     return ok & (lg.time < cut), ok & (lg.time >= cut)
 
 
-# Block length (s) of the significance test for held_seconds of held-out data.
 def block_length(held_seconds: float) -> float:
+    """Block length (s) of the significance test for held_seconds (s) of held-out data."""
     return float(np.clip(held_seconds / BLOCKS_WANTED, MIN_BLOCK, BLOCK))
 
 
-# Rows within JUMP_WINDOW after a duty jump to or from 0 or 1: the log cannot say within a frame when the
-# valve switched; later rows carry that as the frame-timing variance, these first ones are too non-linear.
 def jump_rows(lg: LogData) -> np.ndarray:
+    """Rows within JUMP_WINDOW (s) after a duty jump to or from 0 or 1: the log cannot say within a frame when the valve
+    switched; later rows carry that as the frame-timing variance, these first ones are too non-linear.
+    """
     d = lg.duty
     jump = np.zeros(len(d), dtype=bool)
     jump[1:] = np.any((np.abs(np.diff(d, axis=0)) > 0.3) & ((d[1:] <= 0) | (d[1:] >= 1) | (d[:-1] <= 0) |
@@ -56,16 +60,18 @@ def jump_rows(lg: LogData) -> np.ndarray:
     return hits > 0
 
 
-# Rows where a channel has been vented for at least 0.5 s and reads near zero (nothing but noise).
 def rest_rows(lg: LogData) -> np.ndarray:
+    """Rows where a channel has been vented for at least 0.5 s and reads near zero (below 3 kPa: nothing but noise)."""
     n = max(1, int(0.5 * lg.rate))
     off = (lg.duty <= 0.0).astype(float)
     run = uniform_filter1d(off, n, axis=0, origin=(n - 1) // 2, mode="nearest") >= 1.0 - 1e-9
     return run & (np.abs(np.nan_to_num(lg.pressure, nan=1e9)) < 3000.0)
 
 
-# Rows whose signal and its whole PWM-period average (m rows centred) exist, per signal: (N, n) or (N, 1).
 def valid_rows(lg: LogData, period_ticks: int, rate: float) -> dict:
+    """Rows whose signal and its whole PWM-period average (m rows centred; period_ticks 1 ms ticks at row rate `rate`
+    Hz) exist, per signal: (N, n) or (N, 1).
+    """
     m = max(1, int(round(rate * period_ticks * TICK)))
     out = {}
     for s, x in (("pressure", lg.pressure), ("angle", lg.angle), ("supply", lg.supply)):

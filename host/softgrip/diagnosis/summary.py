@@ -19,8 +19,8 @@ def _fmt_params(f, ds) -> str:
     return "\n    ".join(parts)
 
 
-# Multi-line human summary: verdict, gap against the floor, ranking, where, the chosen fit.
 def summary(d) -> str:
+    """Multi-line human summary: verdict, gap against the floor, ranking, where, the chosen fit."""
     ds = d.dataset
     lines = [f"verdict: {d.verdict} (confidence {d.confidence})"
              + (f" -> {' + '.join(d.effects)}" if d.effects else "")]

@@ -12,11 +12,12 @@ PAIR_GAIN = 0.25       # a pair must cut the best single effect's held-out RMS b
 WEAK_BLOCKS = 8        # fewer held-out blocks than this: the significance test is weak
 
 
-# Whether `after` shrinks the held-out residual of `before` significantly: (bool, shrink, p-value).
-# One-sided Wilcoxon signed-rank test on the log ratio of each held-out block's residual energy, over the blocks
-# the model changes at all (ties, e.g. rest where a mechanics effect acts on nothing, carry no evidence): a log
-# ratio weighs a quiet block's change like a busy one's, the ranks keep how large each change is.
 def significant(before, after) -> tuple[bool, float, float]:
+    """Whether `after` shrinks the held-out residual of `before` significantly: (bool, shrink, p-value). One-sided
+    Wilcoxon signed-rank test on the log ratio of each held-out block's residual energy, over the blocks the model
+    changes at all (ties, e.g. rest where a mechanics effect acts on nothing, carry no evidence): a log ratio weighs
+    a quiet block's change like a busy one's, the ranks keep how large each change is.
+    """
     shrink = 1.0 - after.hold_rms / before.hold_rms if before.hold_rms > 0 else 0.0
     b, a = before.hold_blocks, after.hold_blocks
     if b is None or a is None or len(a) != len(b) or len(a) == 0:
@@ -29,15 +30,17 @@ def significant(before, after) -> tuple[bool, float, float]:
     return bool(shrink >= MIN_SHRINK and p < P_SIGNIFICANT), float(shrink), p
 
 
-# True when the held-out data want clearly other parameters than the fitting data gave (transfer ratio, held-out
-# RMS in floors): a drift or an effect outside the library, whatever the shrink.
 def transfer_fails(transfer: float | None, hold_rms: float) -> bool:
+    """True when the held-out data want clearly other parameters than the fitting data gave (transfer ratio, held-out
+    RMS in floors): a drift or an effect outside the library, whatever the shrink.
+    """
     return transfer is not None and transfer > TRANSFER_MAX and hold_rms > FLOOR_RATIO
 
 
-# Verdict and confidence from the nominal held-out gap, the chosen model's shrink, and whether the best single
-# effect stands clear of the runner-up.
 def grade(gap: float, chosen_rms: float | None, clear: bool) -> tuple[str, str]:
+    """Verdict and confidence from the nominal held-out gap (floor units), the chosen model's held-out RMS (floor
+    units), and whether the best single effect stands clear of the runner-up.
+    """
     if gap <= FLOOR_RATIO:
         return "no significant gap", "high" if gap <= 1.0 else "medium"
     if chosen_rms is None:

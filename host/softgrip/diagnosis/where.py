@@ -9,8 +9,10 @@ from .dataset import SIGNALS, Dataset
 UNITS = {"pressure": ("kPa", 1e-3), "angle": ("deg", 180.0 / np.pi), "supply": ("kPa", 1e-3)}
 
 
-# Regime label per row of one channel: inflating, holding, venting, rest.
 def regimes(duty: np.ndarray, p: np.ndarray, rate: float) -> np.ndarray:
+    """Regime label per row of one channel from duty (0..1), pressure p (Pa gauge) and row rate (Hz): inflating (rising
+    faster than 20 kPa/s), holding, venting, rest (below 2 kPa).
+    """
     dp = np.gradient(p) * rate
     lab = np.full(len(p), "holding", dtype=object)
     lab[(duty > 0) & (dp > 20e3)] = "inflating"
@@ -19,8 +21,8 @@ def regimes(duty: np.ndarray, p: np.ndarray, rate: float) -> np.ndarray:
     return lab
 
 
-# Breakdown of the residual of a model over all rows (fitting and held-out) of every log.
 def breakdown(ds: Dataset, model, phases=None) -> dict:
+    """Breakdown of the residual of a model over all rows (fitting and held-out) of every log."""
     acc: dict = {}
     for k, e in enumerate(ds.entries):
         cmp = ds.compare(k, model, phase=None if phases is None else phases[k])
@@ -111,8 +113,9 @@ def _stats(v, signal, floor, rate, total) -> dict:
     return res
 
 
-# Model slope dtheta/dp (rad/Pa) of channel c at pressures p, from the plant's quasi-static angle table.
 def angle_slope(ds: Dataset, c: int, p) -> np.ndarray:
+    """Model slope dtheta/dp (rad/Pa) of channel c at gauge pressures p (Pa), from the plant's quasi-static angle table.
+    """
     from ..plant import layout as L
     pl = ds.entries[0].sim.plant
     dp = pl.P[c, L.TABLE_DP]
@@ -139,8 +142,8 @@ def _whiteness(r, lag) -> float:
     return float(np.dot(r[:-lag], r[lag:]) / np.dot(r, r))
 
 
-# The subsystem the breakdown points to, with the reasons (heuristic reading of the statistics).
 def pointer(b: dict) -> list:
+    """The subsystem the breakdown points to, with the reasons (heuristic reading of the statistics)."""
     out = []
     for key, s in b["signals"].items():
         if s["gap_ratio"] < 1.5:

@@ -9,6 +9,9 @@ from .generate import DEFAULT_CASES, generate
 
 
 def main(argv=None) -> int:
+    """The `python -m softgrip.blindtruth` command: writes the blind cases for a seed and prints what it wrote; returns
+    the exit status.
+    """
     ap = argparse.ArgumentParser(prog="python -m softgrip.blindtruth", description=__doc__.split(":")[1].strip())
     ap.add_argument("--seed", type=int, required=True, help="case seed (keep validation seeds untuned)")
     ap.add_argument("--out", required=True, help="output directory (one folder per case)")

@@ -23,12 +23,16 @@ def reachable_pressure(rig: Rig) -> float:
 
 
 class Schedule:
+    """Host commands per 1 ms tick and channel: a mode (-1 = nothing sent) and its value (duty 0..1 or Pa gauge)."""
     def __init__(self, n_ticks: int, nch: int):
         self.mode = -np.ones((n_ticks, nch), dtype=np.int32)
         self.val = np.zeros((n_ticks, nch))
         self.n = n_ticks
 
     def send(self, t: float, ch: int, mode: int, value: float = 0.0):
+        """Records a command at time t (s, rounded to the tick) for channel ch (0-based): mode and its value (duty 0..1
+        or Pa gauge).
+        """
         k = int(round(t * 1000.0))
         if 0 <= k < self.n:
             self.mode[k, ch] = mode

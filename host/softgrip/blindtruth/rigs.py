@@ -53,6 +53,9 @@ def conductance_of_area(area: float) -> float:
 
 @dataclass
 class Rig:
+    """A drawn rig: its kind, channel count, global and per-channel truth parameters (SI units), firmware settings,
+    nominal model, mount and notes.
+    """
     kind: str                      # "pump", "regulated", "hold"
     nch: int
     glob: dict
@@ -65,6 +68,7 @@ class Rig:
     notes: dict = field(default_factory=dict)
 
     def copy(self) -> "Rig":
+        """A deep copy of the rig."""
         return copy.deepcopy(self)
 
 
@@ -72,8 +76,8 @@ def _u(rng, a, b):
     return float(rng.uniform(a, b))
 
 
-# Draws a nominal rig of the given kind with nch channels.
 def draw_rig(rng: np.random.Generator, kind: str, nch: int) -> Rig:
+    """Draws a nominal rig of the given kind with nch channels (SI units)."""
     p_atm = _u(rng, 99.0e3, 103.0e3)
     temp = _u(rng, 290.0, 297.0)
     pair22 = kind == "hold"

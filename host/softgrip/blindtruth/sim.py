@@ -42,10 +42,12 @@ _CHAN_FIELDS = [
 
 
 class Chan(C.Structure):
+    """The per-channel parameter struct of the blind-truth kernel (rig.h), SI units."""
     _fields_ = _CHAN_FIELDS
 
 
 class Rig(C.Structure):
+    """The rig parameter struct of the blind-truth kernel (rig.h), SI units."""
     _fields_ = [
         ("nch", C.c_int32), ("n_ticks", C.c_int32), ("n_sub", C.c_int32), ("supply_kind", C.c_int32),
         ("supply_fitted", C.c_int32), ("exhaust_valves", C.c_int32), ("period_ticks", C.c_int32), ("pad", C.c_int32),

@@ -29,6 +29,9 @@ SETTINGS = {name: FIRMWARE_SETTINGS[name].default for name in ("pwm_hz", "min_pu
 
 @dataclass
 class Case:
+    """One synthetic validation case: its label, the hidden effects and their truth parameters, channel count, recorded
+    signals, seed, sensor noise (V rms), global truth parameters and material override.
+    """
     label: str                               # "none", an IN_LIBRARY name, "a+b", or an OUT_OF_LIBRARY name
     effects: list                            # [(name, channel index or None, {truth params})]
     channels: int
@@ -41,6 +44,7 @@ class Case:
 
     @property
     def kind(self) -> str:
+        """The case's kind: "none", "single", "two" (a+b) or "out" (an effect outside the library)."""
         if self.label == "none":
             return "none"
         if "+" in self.label:
@@ -48,8 +52,10 @@ class Case:
         return "out" if self.label in OUT_OF_LIBRARY else "single"
 
 
-# Truth parameters of one hidden effect (channel params, global params, material override).
 def draw_effect(name: str, rng: np.random.Generator, cfg: PlantConfig):
+    """Truth parameters of one hidden effect (channel params, global params, material override), in the truth kernel's
+    units (s, V, fractions).
+    """
     u = rng.uniform
     sgn = rng.choice([-1.0, 1.0])
     if name == "sensor_offset_gain":
@@ -100,8 +106,8 @@ def draw_effect(name: str, rng: np.random.Generator, cfg: PlantConfig):
     raise ValueError(f"unknown truth effect {name!r}")
 
 
-# Draws a case for label ("none", an effect name, or "a+b").
 def draw_case(label: str, seed: int, cfg: PlantConfig | None = None) -> Case:
+    """Draws a case for label ("none", an effect name, or "a+b") from seed."""
     cfg = cfg or PlantConfig()
     rng = np.random.default_rng(seed)
     names = [] if label == "none" else label.split("+")
@@ -119,8 +125,8 @@ def draw_case(label: str, seed: int, cfg: PlantConfig | None = None) -> Case:
     return case
 
 
-# Runs the truth plant for one experiment and writes NAME.csv + NAME.csv.json; returns the path.
 def write_log(case: Case, path: Path, seconds: float, exp_seed: int, cfg: PlantConfig | None = None) -> Path:
+    """Runs the truth plant for one experiment of `seconds` s and writes NAME.csv + NAME.csv.json; returns the path."""
     cfg = PlantConfig.from_dict((cfg or PlantConfig()).to_dict())
     cfg.channels = case.channels
     rng = np.random.default_rng(exp_seed)
@@ -164,19 +170,22 @@ def write_log(case: Case, path: Path, seconds: float, exp_seed: int, cfg: PlantC
     return path
 
 
-# Writes a case's fitting and held-out logs into folder; returns (fit path, held-out path).
 def write_case(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: float = 30.0,
                cfg: PlantConfig | None = None) -> tuple[Path, Path]:
+    """Writes a case's fitting and held-out logs (fit_seconds, hold_seconds in s) into folder; returns (fit path, held-
+    out path).
+    """
     folder = Path(folder)
     fit = write_log(case, folder / "fit.csv", fit_seconds, case.seed * 7 + 1, cfg)
     hold = write_log(case, folder / "holdout.csv", hold_seconds, case.seed * 7 + 2, cfg)
     return fit, hold
 
 
-# Writes a case in the layout of the blind validation generator (docs/diagnosis.md, "Validation"): fit_1.csv,
-# held_1.csv (+ sidecars), model.toml (the nominal rig) and answer.json; returns the answer dict with "folder".
 def write_folder(case: Case, folder, fit_seconds: float = 40.0, hold_seconds: float = 30.0,
                  cfg: PlantConfig | None = None) -> dict:
+    """Writes a case in the layout of the blind validation generator (docs/diagnosis.md, "Validation"): fit_1.csv,
+    held_1.csv (+ sidecars), model.toml (the nominal rig) and answer.json; returns the answer dict with "folder".
+    """
     folder = Path(folder)
     cfg = cfg or PlantConfig()
     write_log(case, folder / "fit_1.csv", fit_seconds, case.seed * 7 + 1, cfg)

@@ -7,8 +7,9 @@ import numpy as np
 TICK = 1e-3
 
 
-# Duty (n_ticks,) for one channel: a random sequence of experiment segments filling `seconds`.
 def channel_profile(rng: np.random.Generator, seconds: float) -> np.ndarray:
+    """Duty (n_ticks,) 0..1 per 1 ms tick for one channel: a random sequence of experiment segments filling `seconds` s.
+    """
     out = []
     total = int(seconds / TICK)
     n = 0
@@ -38,8 +39,8 @@ def channel_profile(rng: np.random.Generator, seconds: float) -> np.ndarray:
     return np.concatenate(out)[:total]
 
 
-# Duty (n_ticks, n) and pump (n_ticks,) for a log of `seconds` with n channels.
 def experiment(rng: np.random.Generator, seconds: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Duty (n_ticks, n) 0..1 and pump (n_ticks,) 0/1 per 1 ms tick for a log of `seconds` s with n channels."""
     duty = np.stack([channel_profile(rng, seconds) for _ in range(n)], axis=1)
     total = duty.shape[0]
     pump = np.ones(total)

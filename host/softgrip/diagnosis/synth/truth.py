@@ -42,11 +42,14 @@ class TruthPlant:
         for name, v in (glob or {}).items():
             self.TG[TG[name]] = v
 
-    # Runs the firmware + plant for duty (n_ticks, n) and pump (n_ticks,) at 1 kHz; samples every `decim` ticks.
-    # The valve states come from the firmware's own driver and the readings go through its own sensor path
-    # (softgrip.firmware_rules) with these settings; each channel's PWM phase is its "phase" parameter.
     def run(self, duty, pump, settings: dict, rng: np.random.Generator, noise_v: float = 0.003,
             decim: int = 5, supply_fitted: bool = False) -> dict:
+        """Runs the firmware + plant for duty (n_ticks, n) 0..1 and pump (n_ticks,) at 1 kHz; samples every `decim`
+        ticks; noise_v is the sensor noise, V rms. The valve states come from the firmware's own driver and the
+        readings go through its own sensor path (softgrip.firmware_rules) with these settings; each channel's PWM
+        phase is its "phase" parameter. Returns time (s), pressure (Pa gauge), angle (rad), supply (Pa gauge) at the
+        samples.
+        """
         duty = np.ascontiguousarray(duty, dtype=float).reshape(-1, self.n)
         n_ticks = len(duty)
         pump = np.ascontiguousarray(pump, dtype=float).reshape(n_ticks)

@@ -14,8 +14,8 @@ _DP = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
 _LIB = None
 
 
-# The compiled truth kernel (ctypes.CDLL); raises SoftgripError without a C compiler.
 def load():
+    """The compiled truth kernel (ctypes.CDLL); raises SoftgripError without a C compiler."""
     global _LIB
     if _LIB is not None:
         return _LIB

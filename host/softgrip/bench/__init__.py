@@ -10,6 +10,9 @@ from dataclasses import asdict, dataclass
 
 @dataclass
 class Figure:
+    """One benchmark figure: what was measured, its value and unit, the target, whether it is met, the same-run baseline
+    and a note.
+    """
     name: str                    # what was measured, e.g. "host decode rate"
     value: float                 # the measurement
     unit: str                    # e.g. "frames/s"
@@ -19,4 +22,5 @@ class Figure:
     note: str = ""
 
     def as_dict(self) -> dict:
+        """The figure as a dict (for the JSON file)."""
         return asdict(self)

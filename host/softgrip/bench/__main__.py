@@ -28,6 +28,9 @@ def _plain(o):
 
 
 def main(argv=None) -> int:
+    """The `python -m softgrip.bench` command: runs the chosen parts, prints their figures, writes them as JSON; returns
+    the exit status.
+    """
     ap = argparse.ArgumentParser(prog="softgrip.bench", description=__doc__)
     ap.add_argument("parts", nargs="*", help="only these parts (default: all)")
     ap.add_argument("--json", default="build/bench.json", help="where to write the figures")

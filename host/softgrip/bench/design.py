@@ -11,6 +11,9 @@ from ..plant.geometry import MM, initial_design
 
 
 def run() -> list[Figure]:
+    """Figures of the design tools: time (s) of 1000 quasi-static designs at 70 kPa, vectorised against one per call,
+    and the FE calibration figures.
+    """
     base = initial_design()
     widths = np.linspace(14, 22, 1000) * MM
     designs = [vary(base, "W", w) for w in widths]

@@ -36,6 +36,9 @@ def _dask_wall(designs, workers) -> float:
 
 
 def run() -> list[Figure]:
+    """Figures of the finite-element analysis: CPU time (s) of the final and a coarse design at 70 kPa, and the speed-up
+    of 2 Dask workers over 1.
+    """
     figs = []
     geom = final_design()
     cpu, wall, res = _cpu(geom, 70e3, DEFAULT_H)

@@ -35,8 +35,8 @@ BLIND_SEEDS = (9001,)
 FOLDER_TIMEOUT = 600.0
 
 
-# The own generator's case labels with their seeds.
 def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO, seed=OWN_SEEDS[0]):
+    """The own generator's case labels with their seeds."""
     from ..diagnosis.synth.cases import IN_LIBRARY, OUT_OF_LIBRARY
     rng = np.random.default_rng(seed)
     labels = [e for e in IN_LIBRARY for _ in range(single)] + ["none"] * none
@@ -48,8 +48,8 @@ def case_list(single=CASES_SINGLE, none=CASES_NONE, out=CASES_OUT, two=CASES_TWO
     return [(lab, seed + i) for i, lab in enumerate(labels)]
 
 
-# Writes the own generator's cases for seed under out_dir (the blind generator's layout); returns the answers.
 def own_generate(seed: int, out_dir: Path, n_cases: int | None = None) -> list[dict]:
+    """Writes the own generator's cases for seed under out_dir (the blind generator's layout); returns the answers."""
     from ..diagnosis.synth.cases import draw_case, write_folder
     items = case_list(seed=seed)
     if n_cases is not None and n_cases < len(items):    # an evenly spread subset: every class keeps a share
@@ -57,8 +57,10 @@ def own_generate(seed: int, out_dir: Path, n_cases: int | None = None) -> list[d
     return [write_folder(draw_case(label, s), Path(out_dir) / f"case_{i:03d}") for i, (label, s) in enumerate(items)]
 
 
-# Diagnoses one case folder through the command line; returns the answer with what the diagnosis said.
 def run_folder(answer: dict) -> dict:
+    """Diagnoses one case folder through the command line; returns the answer with what the diagnosis said and its wall
+    time (s).
+    """
     folder = Path(answer["folder"])
     fits, helds = sorted(folder.glob("fit_*.csv")), sorted(folder.glob("held_*.csv"))
     cmd = [sys.executable, "-m", "softgrip", "diagnose", *map(str, fits), "--holdout", *map(str, helds),
@@ -86,8 +88,8 @@ def _first(r: dict) -> str:
     return r["effects_found"][0] if r["effects_found"] else r["verdict"]
 
 
-# Figures of one generator's results; prints its confusion table.
 def score(results: list[dict], tag: str, note: str) -> list[Figure]:
+    """Figures of one generator's results; prints its confusion table."""
     kind = lambda k: [r for r in results if r["kind"] == k]
     ok = lambda r: not r.get("error")
     single, none, out, two = kind("single"), kind("none"), kind("out"), kind("two")
@@ -122,8 +124,8 @@ def score(results: list[dict], tag: str, note: str) -> list[Figure]:
     ]
 
 
-# Prints hidden effect (rows) against the first effect named or the verdict (columns).
 def print_confusion(results: list[dict], tag: str) -> None:
+    """Prints hidden effect (rows) against the first effect named or the verdict (columns)."""
     label = lambda r: "two effects" if r["kind"] == "two" else (r["effects"][0]["name"] if r["effects"] else "none")
     rows = sorted({label(r) for r in results})
     cols = sorted({_first(r) for r in results})
@@ -134,8 +136,8 @@ def print_confusion(results: list[dict], tag: str) -> None:
         print(f"{lab[:21]:<22}" + " ".join(f"{sum(_first(r) == c for r in sel):>10}" for c in cols))
 
 
-# Generates and diagnoses one generator's cases; returns (results, wall seconds).
 def bench_generator(generate, seeds, n_cases: int | None) -> tuple[list[dict], float]:
+    """Generates and diagnoses one generator's cases; returns (results, wall seconds)."""
     with tempfile.TemporaryDirectory() as tmp:
         answers = []
         for seed in seeds:
@@ -146,8 +148,10 @@ def bench_generator(generate, seeds, n_cases: int | None) -> tuple[list[dict], f
         return results, time.perf_counter() - t0
 
 
-# Diagnoses one own case with 3 min of logs (120 s fitting, 60 s held out; two channels, a leak on one), alone.
 def speed() -> Figure:
+    """Diagnoses one own case with 3 min of logs (120 s fitting, 60 s held out; two channels, a leak on one), alone; the
+    figure is its wall time, s.
+    """
     from ..diagnosis.synth.cases import draw_case, write_folder
     case = draw_case("leak", 7)
     case.channels = 2
@@ -160,6 +164,8 @@ def speed() -> Figure:
 
 
 def run() -> list:
+    """Figures of the diagnosis on the blind generator's cases (when installed) and the own generator's, and its speed.
+    """
     n = os.environ.get("SOFTGRIP_BENCH_DIAG_CASES")
     n_cases = int(n) if n else None
     subset = f"subset of {n_cases} cases per seed" if n_cases else "all cases"

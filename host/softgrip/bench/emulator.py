@@ -103,6 +103,9 @@ def _step(rig: str | None) -> tuple[float, float, float]:
 
 
 def run() -> list[Figure]:
+    """Figures of the emulator: speed (x real time) of the native and avr backends under load, the control tick's cost
+    (CPU cycles) in simavr, against simavr's own ceiling measured in the same run.
+    """
     from ..emulator.backends import simavr_available
     figs: list[Figure] = []
     native = _loaded_run("native", 30.0, 5000.0)

@@ -36,13 +36,15 @@ STACK_WATCH_SRC = FIRMWARE / "tools" / "stack_watch.c"
 HARNESS_DIR = ROOT / "host" / "softgrip" / "emulator" / "harness"
 
 
-# Sources of the native test program: the portable core plus firmware/test.
 def native_sources() -> list[Path]:
+    """Sources of the native test program: the portable core plus firmware/test."""
     return sorted((FIRMWARE / "src" / "core").glob("*.cpp")) + sorted((FIRMWARE / "test").glob("*.cpp"))
 
 
-# Compiles the core and its test program with the host g++ (in parallel, rebuilt when a source is newer).
 def compile_native(out: Path, sanitize: bool, channels: int = 4) -> Path:
+    """Compiles the core and its test program with the host g++ (in parallel, rebuilt when a source is newer); returns
+    the binary's path.
+    """
     gxx = shutil.which("g++")
     if not gxx:
         raise RuntimeError("g++ not found: install the Debian package g++")
@@ -75,16 +77,16 @@ def compile_native(out: Path, sanitize: bool, channels: int = 4) -> Path:
     return out
 
 
-# Runs `make firmware` (Debian avr-gcc) and returns the ELF.
 def build_firmware(extra: list[str] | None = None) -> Path:
+    """Runs `make firmware` (Debian avr-gcc) and returns the ELF."""
     r = subprocess.run(["make", "-s", "-j2", "firmware", *(extra or [])], cwd=ROOT, capture_output=True, text=True)
     if r.returncode:
         raise RuntimeError(f"make firmware failed:\n{r.stdout}\n{r.stderr}")
     return ELF
 
 
-# Section sizes of an AVR ELF: flash = .text + .data, static RAM = .data + .bss + .noinit.
 def avr_sizes(elf: Path) -> dict[str, int]:
+    """Section sizes (bytes) of an AVR ELF: flash = .text + .data, static RAM = .data + .bss + .noinit."""
     out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True).stdout
     sec = {m.group(1): int(m.group(2)) for m in re.finditer(r"^\.(\w+)\s+(\d+)", out, re.M)}
     text, data, bss, noinit = (sec.get(k, 0) for k in ("text", "data", "bss", "noinit"))
@@ -92,22 +94,22 @@ def avr_sizes(elf: Path) -> dict[str, int]:
             "ram": data + bss + noinit}
 
 
-# Runs the native fuzz (parser level + a share through the whole core) and returns its JSON counts.
 def fuzz(binary: Path, frames: int, seed: int = 1) -> dict:
+    """Runs the native fuzz (parser level + a share through the whole core) and returns its JSON counts."""
     r = subprocess.run([str(binary), "fuzz", str(frames), str(seed)], capture_output=True, text=True, timeout=600)
     result = json.loads(r.stdout.strip().splitlines()[-1])
     result["returncode"] = r.returncode
     return result
 
 
-# Notes ("key=value") printed by one native test case.
 def case_notes(binary: Path, case: str) -> dict[str, float]:
+    """Notes ("key=value") printed by one native test case."""
     r = subprocess.run([str(binary), "run", case], capture_output=True, text=True, timeout=120)
     return {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", r.stdout)}
 
 
-# Builds firmware/tools/stack_watch.c (the simavr harness that reads the stack's high-water mark) when stale.
 def build_stack_watch() -> Path:
+    """Builds firmware/tools/stack_watch.c (the simavr harness that reads the stack's high-water mark) when stale."""
     srcs = [STACK_WATCH_SRC, HARNESS_DIR / "avr_harness.c", HARNESS_DIR / "lockstep.h"]
     if STACK_WATCH.exists() and STACK_WATCH.stat().st_mtime >= max(p.stat().st_mtime for p in srcs):
         return STACK_WATCH
@@ -118,8 +120,8 @@ def build_stack_watch() -> Path:
     return STACK_WATCH
 
 
-# Address of an ELF symbol in the AVR data space (avr-nm gives it with the 0x800000 data offset).
 def data_symbol(elf: Path, name: str) -> int:
+    """Address of an ELF symbol in the AVR data space (avr-nm gives it with the 0x800000 data offset)."""
     out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
     for line in out.splitlines():
         parts = line.split()
@@ -151,10 +153,11 @@ def _tick_window(emu, seconds: float, dev=None) -> tuple[float, int]:
 HEAVY_SETTINGS = {"kd": 2.0e-8, "kff": 1.0e-6, "rate_limit": 5.0e3, "hit_time": 0.005, "hold_duty": 0.5}
 
 
-# Runs the avr backend's boards in the stack_watch harness while the block runs: each writes the lowest address
-# the stack of image elf reached to out when it shuts down.
 @contextlib.contextmanager
 def stack_watch(elf: Path, out: Path):
+    """Runs the avr backend's boards in the stack_watch harness while the block runs: each writes the lowest address the
+    stack of image elf reached to out when it shuts down.
+    """
     from ..emulator import backends
     saved = backends.AVR_HARNESS, {k: os.environ.get(k) for k in ("SG_STACK_FROM", "SG_STACK_OUT")}
     backends.AVR_HARNESS = build_stack_watch()
@@ -171,9 +174,11 @@ def stack_watch(elf: Path, out: Path):
                 os.environ[key] = value
 
 
-# Tick cycles of the AVR build with the plant: PID on 4 channels, then trajectories on 4 channels, telemetry 500 Hz.
-# heavy: the hold rig with HEAVY_SETTINGS (the PID ramps at rate_limit through the whole first window).
 def tick_cycles(seconds: float = 3.0, heavy: bool = False, firmware: Path | None = None) -> dict[str, tuple[float, int]]:
+    """Tick cycles (CPU cycles) of the AVR build with the plant over windows of `seconds` s: PID on 4 channels, then
+    trajectories on 4 channels, telemetry 500 Hz. heavy: the hold rig with HEAVY_SETTINGS (the PID ramps at
+    rate_limit through the whole first window).
+    """
     import numpy as np
 
     from ..client import Device
@@ -201,13 +206,16 @@ def tick_cycles(seconds: float = 3.0, heavy: bool = False, firmware: Path | None
     return out
 
 
-# Lowest stack address written to path by stack_watch (the file's "low" line).
 def read_stack_low(path: Path) -> int:
+    """Lowest stack address written to path by stack_watch (the file's "low" line)."""
     fields = dict(line.split() for line in path.read_text().splitlines() if line.strip())
     return int(fields["low"], 16)
 
 
 def run() -> list[Figure]:
+    """Figures of the firmware: flash and static RAM (bytes), stack margin, tick cost (CPU cycles) per scenario and the
+    fuzz counts, against their budgets.
+    """
     figs = []
     sizes = avr_sizes(build_firmware())
     figs.append(Figure("firmware flash (text + data)", sizes["flash"], "B", f"<= {FLASH_BUDGET}",

@@ -55,6 +55,9 @@ def _rate(fn, data, chunk, repeats=3) -> float:
 
 
 def run() -> list[Figure]:
+    """Figures of the host: telemetry decode rate (frames/s) of the fast decoder against the generic codec in the same
+    run and against the link's frame rate.
+    """
     frames = 100_000
     data = _stream(frames)
     chunk = 4096                      # what a reader gets from the OS per read at full link rate

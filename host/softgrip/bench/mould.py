@@ -22,6 +22,9 @@ def _install_size_mb(dist: str) -> float:
 
 
 def run() -> list[Figure]:
+    """Figures of the mould generator: wall and CPU time (s) of `design mould` in a fresh process, its volume checks
+    (casting cavity and cores against the finger's), and manifold3d's install size.
+    """
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "softgrip", "design", "mould", "--out", "build/mould"],

@@ -33,6 +33,9 @@ def _replay_factor(n_ch, seconds, kernel, repeats=3, rig: dict | None = None):
 
 
 def run() -> list[Figure]:
+    """Figures of the simulated plant: replay speed (x real time) of the C kernel at 1 kHz on 1 and 4 channels, against
+    the pure-Python reference, with the energy chamber and regulated supply, and of Plant.step calls.
+    """
     figs = []
     py1 = _replay_factor(1, 1.0, "python")
     c1 = _replay_factor(1, 30.0, "c")

@@ -22,8 +22,8 @@ def _install_size_mb(dist: str) -> float:
 
 
 def run() -> list[Figure]:
-    """Figures of the mould generator: wall and CPU time (s) of `design mould` in a fresh process, its volume checks
-    (casting cavity and cores against the finger's), and manifold3d's install size.
+    """Figures of the mould generator: wall time (s) of `design mould` in a fresh process, its volume checks (%: the
+    casting cavity against the finger's silicone, the cores against n a b H + passage), manifold3d's install size (MB).
     """
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()

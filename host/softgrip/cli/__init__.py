@@ -14,11 +14,12 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line and exit 2."""
 
     def error(self, message: str):
+        """Prints the usage error as one line and exits with status 2."""
         self.exit(2, f"softgrip: error: {message} (see `{self.prog} --help`)\n")
 
 
-# Builds the argument parser from every command module in this package.
 def build_parser() -> argparse.ArgumentParser:
+    """Builds the argument parser from every command module in this package."""
     parser = OneLineParser(prog="softgrip", description="Pneumatic soft-gripper toolkit.")
     parser.add_argument("--port", help="serial device path or pyserial URL (loop://, socket://host:port, /dev/pts/N)")
     parser.add_argument("--baud", type=int, default=None, help="baud rate (default: the firmware's 250000)")
@@ -32,8 +33,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-# Entry point of the console script.
 def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script: runs the command; a SoftgripError is one line on stderr and a non-zero exit
+    status.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -7,13 +7,15 @@ from ..client import Device
 from ..transport import find_port
 
 
-# Opens the board named by --port (or the single attached Mega) and checks its identity.
 def open_device(args, timeout: float = 5.0) -> Device:
+    """Opens the board named by --port (or the single attached Mega) at --baud (bit/s), waiting up to timeout (s), and
+    checks its identity.
+    """
     return Device.open(find_port(args.port), baud=args.baud, timeout=timeout)
 
 
-# Reads a channel argument: "all" or 1..n (checked against the board later).
 def channel_arg(text: str):
+    """Reads a channel argument: "all" or 1..n (checked against the board later)."""
     if text.lower() == "all":
         return "all"
     try:
@@ -25,6 +27,6 @@ def channel_arg(text: str):
     return ch
 
 
-# The channels an argument names, as a list of 1-based numbers.
 def channel_list(dev: Device, ch) -> list[int]:
+    """The channels an argument names, as a list of 1-based numbers."""
     return list(range(1, dev.channels + 1)) if ch in (None, "all") else [ch]

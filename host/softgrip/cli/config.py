@@ -10,6 +10,7 @@ _UNITS = {"Pa": (PRESSURE, "Pa"), "s": (TIME, "s"), "Hz": (FREQUENCY, "Hz")}
 
 
 def register(sub) -> None:
+    """Adds the `config` command and its actions (get, set, load, dump, save, reset) to the subparsers."""
     p = sub.add_parser("config", help="read and change the board's settings")
     cs = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     g = cs.add_parser("get", help="show one setting, or all of them")
@@ -41,8 +42,10 @@ def _spec(name: str):
     return spec
 
 
-# Reads a value given at the command line into the setting's SI unit.
 def parse_value(spec, text: str) -> float:
+    """Reads a value given at the command line into the setting's SI unit: a pressure, time or frequency may carry a
+    unit (50kPa, 20ms), a bare number is in the SI unit.
+    """
     if spec.unit in _UNITS:
         table, unit = _UNITS[spec.unit]
         return parse_quantity(text, table, unit, spec.name)
@@ -52,8 +55,10 @@ def parse_value(spec, text: str) -> float:
         raise SoftgripError(f"{spec.name} takes a number ({spec.unit}), not {text!r}") from None
 
 
-# Shows settings.
 def cmd_get(args) -> int:
+    """`config get`: shows one setting or all of them, in SI units; args: the parsed command line; returns the exit
+    status.
+    """
     name = getattr(args, "name", None)
     with open_device(args) as dev:
         if name:
@@ -71,8 +76,9 @@ def cmd_get(args) -> int:
     return 0
 
 
-# Changes a setting.
 def cmd_set(args) -> int:
+    """`config set`: changes a setting (add --save to keep it); args: the parsed command line; returns the exit status.
+    """
     spec = _spec(args.name)
     value = parse_value(spec, args.value)
     with open_device(args) as dev:
@@ -88,8 +94,8 @@ def cmd_set(args) -> int:
     return 0
 
 
-# Applies a settings file.
 def cmd_load(args) -> int:
+    """`config load`: applies a settings file; args: the parsed command line; returns the exit status."""
     from ..settings_file import apply_settings, read_settings
     values = read_settings(args.file)
     with open_device(args) as dev:
@@ -100,8 +106,8 @@ def cmd_load(args) -> int:
     return 0
 
 
-# Writes every setting into a file.
 def cmd_dump(args) -> int:
+    """`config dump`: writes every setting into a file; args: the parsed command line; returns the exit status."""
     from ..settings_file import write_settings
     with open_device(args) as dev:
         write_settings(args.file, dev.settings())
@@ -109,16 +115,16 @@ def cmd_dump(args) -> int:
     return 0
 
 
-# Writes the settings to EEPROM.
 def cmd_save(args) -> int:
+    """`config save`: writes the settings to EEPROM; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         dev.save_settings()
     print("settings saved to EEPROM")
     return 0
 
 
-# Loads the defaults.
 def cmd_reset(args) -> int:
+    """`config reset`: loads the defaults; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         dev.reset_settings()
         if args.save:

@@ -7,6 +7,7 @@ from ._common import channel_arg, open_device
 
 
 def register(sub) -> None:
+    """Adds the `set`, `duty`, `vent`, `stop` and `clear` commands to the subparsers."""
     p = sub.add_parser("set", help="closed-loop pressure setpoint, e.g. `softgrip set 2 50kPa` or `set all 0.1MPa`")
     p.add_argument("channel", type=channel_arg, help="channel 1..n or 'all'")
     p.add_argument("pressure", help="gauge pressure with unit: Pa, kPa, MPa, bar, psi (a bare number is kPa)")
@@ -28,8 +29,10 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_clear)
 
 
-# Sets a pressure setpoint (PID mode).
 def cmd_set(args) -> int:
+    """`set`: sets a pressure setpoint (PID mode; kPa when no unit is given); args: the parsed command line; returns the
+    exit status.
+    """
     pa = parse_pressure(args.pressure)
     if pa < 0:
         raise SoftgripError(f"pressure {args.pressure} is below atmospheric; softgrip controls gauge pressure >= 0")
@@ -39,8 +42,9 @@ def cmd_set(args) -> int:
     return 0
 
 
-# Sets an open-loop duty.
 def cmd_duty(args) -> int:
+    """`duty`: sets an open-loop valve duty, given in percent; args: the parsed command line; returns the exit status.
+    """
     if not 0 <= args.percent <= 100:
         raise SoftgripError(f"duty {args.percent:g} % is outside 0..100 %")
     with open_device(args) as dev:
@@ -49,24 +53,24 @@ def cmd_duty(args) -> int:
     return 0
 
 
-# Vents channels.
 def cmd_vent(args) -> int:
+    """`vent`: vents channels; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         dev.vent(args.channel)
         print(f"channel {args.channel}: venting")
     return 0
 
 
-# Latches the e-stop.
 def cmd_stop(args) -> int:
+    """`stop`: latches the e-stop; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         dev.estop()
         print("e-stop latched: all channels venting, pump off; `softgrip clear` releases it")
     return 0
 
 
-# Clears latched faults.
 def cmd_clear(args) -> int:
+    """`clear`: clears latched faults; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         dev.clear_faults()
         faults = dev.status().fault_names()

@@ -13,6 +13,7 @@ _GEOM_FLAGS = {"W": "width", "b": "airbag_length", "a": "airbag_width", "H": "ai
 
 
 def register(subparsers) -> None:
+    """Adds the `design` command and its actions (predict, sweep, table, mould, fea) to the subparsers."""
     p = subparsers.add_parser("design", help="finger design model: predict, sweep, compare with the paper")
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
     pr = sub.add_parser("predict", help="bending angle, blocked force and grasp of one design")

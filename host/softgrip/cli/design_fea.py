@@ -12,8 +12,8 @@ from ..errors import SoftgripError
 MM = 1e-3
 
 
-# Adds the FE options shared by fea, sweep --fea and table --fea.
 def add_fe_options(p, mesh_default=None) -> None:
+    """Adds the FE options shared by fea, sweep --fea and table --fea (--mesh in mm, --kappa-ratio, --law)."""
     p.add_argument("--mesh", type=float, default=mesh_default, help="FE element size in mm (default: 2 for one "
                    "design, 3 for studies)")
     p.add_argument("--kappa-ratio", type=float, default=None, help="bulk/shear modulus ratio of the FE (default 1000)")
@@ -23,6 +23,7 @@ def add_fe_options(p, mesh_default=None) -> None:
 
 
 def register_fea(sub, geom_flags) -> None:
+    """Adds the `design fea` action and its options to the `design` command's subparsers."""
     fe = sub.add_parser("fea", help="finite-element analysis of one design: angle, contact, volume, blocked force")
     fe.add_argument("--base", default="final", help="initial (seed 2.1) or final (seed 2.3, default)")
     for flag in geom_flags:
@@ -39,6 +40,9 @@ def register_fea(sub, geom_flags) -> None:
 
 
 def law_of(text):
+    """The material law of a --law option (a JSON file or text in the config form, moduli in Pa), checked for the FE;
+    the paper's silicone when None.
+    """
     from ..material.laws import law_from_dict, paper_silicone
     if text is None:
         return paper_silicone()
@@ -53,6 +57,7 @@ def law_of(text):
 
 
 def fe_settings(args, study=False) -> dict:
+    """The FE settings of the options: element size h (m, from --mesh in mm), kappa ratio and law."""
     from ..design.fea import COARSE_H, DEFAULT_H, DEFAULT_KAPPA_RATIO
     h = (args.mesh * MM) if args.mesh is not None else (COARSE_H if study else DEFAULT_H)
     kr = args.kappa_ratio if args.kappa_ratio is not None else DEFAULT_KAPPA_RATIO
@@ -125,8 +130,8 @@ def _fea(args) -> int:
     return 0
 
 
-# `design sweep --fea`: the sweep's designs through the cached FE runner.
 def fea_sweep(args, designs, p) -> list:
+    """`design sweep --fea`: the sweep's designs through the cached FE runner; returns their results."""
     from ..design.fea import FEJobError, run_designs
     from ..design.fea.cache import Cache
     s = fe_settings(args, study=True)
@@ -141,8 +146,10 @@ def fea_sweep(args, designs, p) -> list:
     return res
 
 
-# `design table --fea`.
 def fea_table_cli(args) -> int:
+    """`design table --fea`: the FE against the paper's FEA table; args: the parsed command line; returns the exit
+    status.
+    """
     from ..design.fea import FEJobError
     from ..design.fea.cache import Cache
     from ..design.fea_table import fea_table

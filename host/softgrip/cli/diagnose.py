@@ -8,6 +8,7 @@ from ..errors import SoftgripError
 
 
 def register(sub) -> None:
+    """Adds the `diagnose` command and its options to the subparsers."""
     p = sub.add_parser("diagnose", help="find where and why the plant model misses your logs",
                        description="Replays logs through the plant, locates the residual, ranks candidate "
                                    "effects on held-out data and gives a verdict (docs/diagnosis.md). "
@@ -25,8 +26,8 @@ def register(sub) -> None:
     p.set_defaults(func=handler)
 
 
-# The fitting and held-out logs the arguments name (see the command's description).
 def split_logs(logs: list, holdout: list) -> tuple[list, list]:
+    """The fitting and held-out logs the arguments name (see the command's description)."""
     if logs:
         return list(logs), list(holdout)
     if len(holdout) >= 2:
@@ -35,6 +36,9 @@ def split_logs(logs: list, holdout: list) -> tuple[list, list]:
 
 
 def handler(args) -> int:
+    """`diagnose`: diagnoses the logs against the plant config and prints or writes the result; args: the parsed command
+    line; returns the exit status.
+    """
     from ..diagnosis import diagnose
     from ..plant import PlantConfig
     logs, holdout = split_logs(args.logs, args.holdout)

@@ -11,6 +11,7 @@ from ..errors import SoftgripError
 
 
 def register(sub) -> None:
+    """Adds the `emulate` command and its options to the subparsers."""
     p = sub.add_parser("emulate", help="run the emulated board on a pseudo-terminal (prints the port)")
     p.add_argument("--backend", choices=BACKENDS, default=None,
                    help="avr: the real firmware ELF in simavr (default where simavr is installed); "
@@ -29,8 +30,10 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-# Runs the emulator until Ctrl-C (or SIGTERM), printing the port first.
 def run(args) -> int:
+    """`emulate`: runs the emulator until Ctrl-C (or SIGTERM), printing the port first; args: the parsed command line;
+    returns the exit status.
+    """
     faults = [parse_fault(f) for f in args.fault]
     emu = Emulator(backend=args.backend, speed=args.speed, plant_config=args.plant, faults=faults,
                    link=args.link, bootloader=args.bootloader, firmware=args.firmware, preload=not args.erased)

@@ -11,6 +11,7 @@ from ..transport import find_port
 
 
 def register(sub) -> None:
+    """Adds the `flash` command and its options to the subparsers."""
     p = sub.add_parser("flash", help="write the firmware to the board (avrdude -c wiring, or PlatformIO)")
     p.add_argument("--hex", default=None, help="HEX file to write (default: build/firmware/softgrip-mega2560.hex, "
                                                "built first when missing or stale)")
@@ -19,8 +20,10 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-# Builds if needed, flashes, and confirms the board answers.
 def run(args) -> int:
+    """`flash`: builds if needed, flashes, and confirms the board answers; args: the parsed command line; returns the
+    exit status.
+    """
     port = find_port(args.port)
     method = args.method
     if method == "auto":

@@ -9,13 +9,14 @@ from ._common import open_device
 
 
 def register(sub) -> None:
+    """Adds the `info` command and its options to the subparsers."""
     p = sub.add_parser("info", help="identity, settings, faults and counters of the board")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
 
 
-# Prints what the board is and how it is.
 def run(args) -> int:
+    """`info`: prints what the board is and how it is; args: the parsed command line; returns the exit status."""
     with open_device(args) as dev:
         ident, status, settings = dev.identity, dev.status(), dev.settings()
     if args.json:

@@ -11,8 +11,8 @@ from ..errors import SoftgripError
 from ..units import parse_length
 
 
-# Adds `softgrip material fit`.
 def register(subparsers) -> None:
+    """Adds `softgrip material fit` and its options to the subparsers (specimen lengths in mm by default)."""
     material = subparsers.add_parser("material", help="material characterisation from tensile tests")
     sub = material.add_subparsers(dest="material_command", metavar="ACTION")
     material.set_defaults(func=lambda args: _help(material))
@@ -54,8 +54,10 @@ def _pairs(items: list[str], option: str) -> dict[str, str]:
     return out
 
 
-# Runs the fit and writes the requested outputs.
 def run_fit(args) -> int:
+    """`material fit`: runs the fit and writes the requested outputs; args: the parsed command line; returns the exit
+    status.
+    """
     from ..material.analysis import analyse_file
     from ..material.report import to_json, to_text
 

@@ -13,8 +13,8 @@ DENSITY = {"kg/m3": 1.0, "g/cm3": 1e3, "g/cc": 1e3, "g/ml": 1e3}
 _EXTRA_FLAGS = {"groove-depth": "groove_depth"}
 
 
-# Adds the `mould` action to the `design` command's subparsers.
 def add_mould_action(sub) -> None:
+    """Adds the `mould` action and its options (lengths in mm by default) to the `design` command's subparsers."""
     from .design import _GEOM_FLAGS
     p = sub.add_parser("mould", help="printable mould parts (STL, 3MF), preview and casting sheet of one design")
     p.add_argument("--base", default="final", help="initial (seed 2.1) or final (seed 2.3, default)")

@@ -5,12 +5,13 @@ from ..transport import EMULATOR_HINT, list_serial_ports
 
 
 def register(sub) -> None:
+    """Adds the `ports` command and its options to the subparsers."""
     p = sub.add_parser("ports", help="list serial ports, marking likely Arduino Megas")
     p.set_defaults(func=run)
 
 
-# Prints one line per serial port.
 def run(args) -> int:
+    """`ports`: prints one line per serial port; args: the parsed command line; returns the exit status."""
     ports = list_serial_ports()
     if not ports:
         print(f"no serial ports found; {EMULATOR_HINT}")

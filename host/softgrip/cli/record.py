@@ -10,6 +10,7 @@ from ._common import open_device
 
 
 def register(sub) -> None:
+    """Adds the `record` command and its options to the subparsers."""
     p = sub.add_parser("record", help="record every telemetry frame into OUT.csv (+ OUT.csv.json)")
     p.add_argument("out", help="log file to write (CSV)")
     p.add_argument("--seconds", type=float, default=None, help="stop after this long (default: until Ctrl-C)")
@@ -18,8 +19,10 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-# Records until the time is up or Ctrl-C; every received frame ends up in the log.
 def run(args) -> int:
+    """`record`: records until the time is up or Ctrl-C; every received frame ends up in the log; args: the parsed
+    command line; returns the exit status.
+    """
     if args.seconds is not None and args.seconds <= 0:
         raise SoftgripError("--seconds must be positive")
     if not 1 <= args.rate <= 1000:

@@ -20,8 +20,8 @@ SENSORS = {
 }
 
 
-# Adds `softgrip rig new` and `softgrip rig check`.
 def register(subparsers) -> None:
+    """Adds `softgrip rig new` and `softgrip rig check` to the subparsers."""
     rig = subparsers.add_parser("rig", help="write or check a plant config (TOML) describing your rig's parts")
     sub = rig.add_subparsers(dest="rig_command", metavar="ACTION")
     rig.set_defaults(func=lambda args: _help(rig))
@@ -66,8 +66,8 @@ def _help(parser) -> int:
     return 2
 
 
-# A flow in m^3/s (ANR) from text such as "60L/min", "1e-3 m3/s" (a bare number is m^3/s).
 def parse_flow(text: str) -> float:
+    """A flow in m^3/s (ANR) from text such as "60L/min", "1e-3 m3/s" (a bare number is m^3/s)."""
     m = re.match(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(\S*)\s*$", str(text))
     if not m:
         raise SoftgripError(f"cannot read flow {text!r}: expected a number with a unit, e.g. 60L/min")
@@ -106,8 +106,8 @@ def _fmt(v) -> str:
     return f"{v:.6g}" if isinstance(v, float) else repr(v)
 
 
-# The commented TOML text of a rig from the parsed options.
 def rig_toml(args) -> str:
+    """The commented TOML text (SI units) of a rig from the parsed options."""
     n = args.channels
     if not 1 <= n <= 8:
         raise SoftgripError(f"--channels must be 1..8, got {n}")
@@ -177,8 +177,8 @@ def rig_toml(args) -> str:
     return "\n".join(lines) + "\n"
 
 
-# Writes the rig file and checks it.
 def run_new(args) -> int:
+    """`rig new`: writes the rig file and checks it; args: the parsed command line; returns the exit status."""
     text = rig_toml(args)
     problems = check_text(text, args.file)
     if problems:
@@ -191,8 +191,8 @@ def run_new(args) -> int:
     return 0
 
 
-# Problems of a plant config's TOML text, one line each ("NAME: ..."); empty when it is valid.
 def check_text(text: str, name: str) -> list[str]:
+    """Problems of a plant config's TOML text, one line each ("NAME: ..."); empty when it is valid."""
     from ..plant import PlantConfig
     from ..plant.config import implausible
     try:
@@ -206,8 +206,8 @@ def check_text(text: str, name: str) -> list[str]:
     return [f"{name}: {p}" for p in implausible(cfg)]
 
 
-# Validates a rig file: prints each problem on one line and returns 1, or "FILE: ok" and 0.
 def run_check(args) -> int:
+    """`rig check`: validates a rig file: prints each problem on one line and returns 1, or "FILE: ok" and 0."""
     try:
         text = Path(args.file).read_text()
     except OSError as exc:

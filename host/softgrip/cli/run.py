@@ -11,6 +11,7 @@ from ._common import open_device
 
 
 def register(sub) -> None:
+    """Adds the `run` command and its options to the subparsers."""
     p = sub.add_parser("run", help="run a scripted experiment (steps, ramps, holds, sines, trajectories) and record it")
     p.add_argument("experiment", help="EXPERIMENT.toml, or a shipped one: " + ", ".join(shipped()))
     p.add_argument("-o", "--out", default=None, help="log to write (default: EXPERIMENT-<time>.csv)")
@@ -19,8 +20,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-# Names of the experiments shipped with softgrip.
 def shipped() -> list[str]:
+    """Names of the experiments shipped with softgrip."""
     return sorted(p.name[:-len(".toml")] for p in resources.files("softgrip.experiments").iterdir()
                   if p.name.endswith(".toml"))
 
@@ -34,8 +35,8 @@ def _resolve(name: str) -> Path:
     raise SoftgripError(f"no experiment {name!r}: give a .toml file or one of {', '.join(shipped())}")
 
 
-# Runs (or checks) an experiment.
 def run(args) -> int:
+    """`run`: runs (or checks) an experiment; args: the parsed command line; returns the exit status."""
     path = _resolve(args.experiment)
     exp = load_experiment(path)
     if args.check:

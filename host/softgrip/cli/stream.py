@@ -11,6 +11,7 @@ from ._common import open_device
 
 
 def register(sub) -> None:
+    """Adds the `stream` command and its options to the subparsers."""
     p = sub.add_parser("stream", help="show live telemetry (a table, or --plot for a live plot)")
     p.add_argument("--plot", action="store_true", help="live matplotlib plot (refreshed >= 10 Hz)")
     p.add_argument("--rate", type=float, default=100.0, help="telemetry rate in Hz (default 100)")
@@ -19,8 +20,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-# Formats one telemetry frame as a table row.
 def format_row(t) -> str:
+    """Formats one telemetry frame as a table row (time s, pressures and setpoints kPa, duty %)."""
     cells = []
     for p, sp, d, m in zip(t.pressure, t.setpoint, t.duty, t.mode):
         mode = P.Mode(m).name[:4] if m in P.Mode._value2member_map_ else str(m)
@@ -31,12 +32,13 @@ def format_row(t) -> str:
 
 
 def header(n: int) -> str:
+    """The table header for n channels."""
     cols = " | ".join(f"ch{i} kPa   set  duty  mode".ljust(27) for i in range(1, n + 1))
     return f"{'time s':>10} | {cols} | pump     | faults"
 
 
-# Streams until Ctrl-C or --seconds.
 def run(args) -> int:
+    """`stream`: streams until Ctrl-C or --seconds; args: the parsed command line; returns the exit status."""
     if not 1 <= args.rate <= 1000:
         raise SoftgripError("--rate must be 1..1000 Hz")
     with open_device(args) as dev:

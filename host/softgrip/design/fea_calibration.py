@@ -22,8 +22,10 @@ FACTORS = ("k_section", "k_wall", "k_membrane", "k_face")
 MIN_PRESSURE = 10e3          # load steps below this carry angles of a few degrees only
 
 
-# FE points (label, geometry, pressure, angle deg): every load step of every study design, then the dataset's.
 def fe_points(table: dict | None = None, dataset=DATASET) -> list[tuple]:
+    """FE points (label, geometry, pressure Pa gauge, angle deg): every load step of every study design, then the
+    dataset's.
+    """
     table = table or (json.loads(STUDY.read_text()) if STUDY.is_file() else fea_table())
     pts = []
     k = table["factor"]
@@ -50,8 +52,10 @@ def _predict(points, cal: Calibration, law) -> np.ndarray:
     return np.degrees(bending_angle(g, p, law, cal))
 
 
-# Least-squares fit of the four factors (in log space) to the points.
 def fit(points, law=None, start: Calibration = DEFAULT_CALIBRATION) -> Calibration:
+    """Least-squares fit of the four factors k_section, k_wall, k_membrane, k_face (in log space) to the points' angles
+    (deg); k_contact stays at start's.
+    """
     law = law or paper_silicone()
     target = np.array([q[3] for q in points])
     x0 = np.log([getattr(start, f) for f in FACTORS])
@@ -64,8 +68,8 @@ def fit(points, law=None, start: Calibration = DEFAULT_CALIBRATION) -> Calibrati
     return replace(start, **dict(zip(FACTORS, np.exp(sol.x))))
 
 
-# Calibration, leave-one-parameter-out CV and speed: a dict of figures.
 def calibrate(table: dict | None = None, law=None) -> dict:
+    """Calibration, leave-one-parameter-out CV (errors in deg) and speed: a dict of figures."""
     law = law or paper_silicone()
     pts = fe_points(table)
     cal = fit(pts, law)

@@ -24,8 +24,8 @@ SEED = 2026
 DATASET = Path(__file__).resolve().parent / "data" / "fea_dataset.json"
 
 
-# The first `count` designs of the scrambled Sobol sequence (seed fixed).
 def sobol_designs(count: int, seed: int = SEED) -> list:
+    """The first `count` designs of the scrambled Sobol sequence (seed fixed), about the initial design (m)."""
     u = qmc.Sobol(d=len(RANGES), scramble=True, seed=seed).random(count)
     out = []
     for row in u:
@@ -37,6 +37,9 @@ def sobol_designs(count: int, seed: int = SEED) -> list:
 
 
 def generate(count: int, out: Path = DATASET, h: float = COARSE_H, workers=None, scheduler=None) -> dict:
+    """Runs the FE on `count` Sobol designs at 0.5 MPa gauge with element size h (m), stopping at contact, and writes
+    the dataset JSON to out; returns it.
+    """
     designs = sobol_designs(count)
     t0 = time.perf_counter()
     failures = []
@@ -54,6 +57,7 @@ def generate(count: int, out: Path = DATASET, h: float = COARSE_H, workers=None,
 
 
 def main(argv=None) -> int:
+    """The `python -m softgrip.design.fea_dataset` command (--mesh in mm); returns the exit status."""
     ap = argparse.ArgumentParser(prog="python -m softgrip.design.fea_dataset", description=__doc__)
     ap.add_argument("--count", type=int, default=16)
     ap.add_argument("--out", type=Path, default=DATASET)

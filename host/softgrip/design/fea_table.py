@@ -18,21 +18,25 @@ TABLE_H = COARSE_H     # element size of the study (see docs/plant.md for the me
 STUDY = Path(__file__).resolve().parent / "data" / "fea_study.json"   # the study's FE results, kept in the repo
 
 
-# (param, table, value, paper deg or None) for every point of the six sweeps, given tables first.
 def study_points() -> list[tuple]:
+    """(param, table, value, paper deg or None) for every point of the six sweeps, given tables first; values in the
+    paper's units (mm for lengths).
+    """
     pts = [(p, t, v, a) for p, (t, _u, vals, angles) in GIVEN.items() for v, a in zip(vals, angles)]
     pts += [(p, t, v, None) for p, (t, _u, vals) in WITHHELD.items() for v in vals]
     return pts
 
 
-# Writes the study (fea_table's dict) to the repo's dataset file.
 def save_study(table: dict, path: Path = STUDY) -> None:
+    """Writes the study (fea_table's dict) to the repo's dataset file."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(table, indent=1))
 
 
-# Runs (or reads from the cache) every study design; returns rows and the fitted factor.
 def fea_table(h: float = TABLE_H, scheduler=None, workers=None, cache=None, progress=None, law=None) -> dict:
+    """Runs (or reads from the cache) every study design at the paper's 0.07 MPa gauge with element size h (m); returns
+    rows (angles in deg) and the fitted factor.
+    """
     pts = study_points()
     designs = [vary(initial_design(), p, to_si(p, v)) for p, _t, v, _a in pts]
     uniq, index = [], []

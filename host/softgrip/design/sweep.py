@@ -20,6 +20,7 @@ LENGTH_PARAMS = {"W", "b", "a", "H", "x"}
 
 
 def base_design(name: str) -> FingerGeometry:
+    """The named base design: "initial" (seed section 2.1) or "final" (seed section 2.3)."""
     if name == "initial":
         return initial_design()
     if name == "final":
@@ -27,8 +28,8 @@ def base_design(name: str) -> FingerGeometry:
     raise ValueError(f"unknown base design {name!r}; use initial or final")
 
 
-# The base design with one parameter set (value in SI; n as an integer).
 def vary(base: FingerGeometry, param: str, value: float) -> FingerGeometry:
+    """The base design with one parameter set (value in SI, m; n as an integer)."""
     if param == "W":
         return replace(base, width=value)
     if param == "b":
@@ -46,20 +47,22 @@ def vary(base: FingerGeometry, param: str, value: float) -> FingerGeometry:
     raise ValueError(f"unknown parameter {param!r}; choose one of {', '.join(p for p in PARAMS if p != 'L')}")
 
 
-# Angles (deg) of many designs at one pressure, in one vectorised call (designs are checked first).
 def angles_deg(designs, pressure: float, law=None, cal=DEFAULT_CALIBRATION) -> np.ndarray:
+    """Angles (deg) of many designs at one gauge pressure (Pa), in one vectorised call (designs are checked first)."""
     for d in designs:
         d.check()
     law = law or paper_silicone()
     return np.degrees(bending_angle(geometry_arrays(designs), pressure, law, cal))
 
 
-# Sweep of param over values (SI, n as counts) about base; returns (designs, angles in deg).
 def sweep(param: str, values, pressure: float, base: FingerGeometry, law=None, cal=DEFAULT_CALIBRATION):
+    """Sweep of param over values (SI, m; n as counts) about base at gauge pressure (Pa); returns (designs, angles in
+    deg).
+    """
     designs = [vary(base, param, float(v)) for v in values]
     return designs, angles_deg(designs, pressure, law, cal)
 
 
-# Converts a CLI value of param (mm for lengths) to SI.
 def to_si(param: str, value: float) -> float:
+    """Converts a CLI value of param (mm for lengths) to SI (m)."""
     return value * MM if param in LENGTH_PARAMS else value

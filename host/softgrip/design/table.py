@@ -9,8 +9,10 @@ from .paper_tables import GIVEN, PRESSURE, WITHHELD
 from .sweep import sweep, to_si
 
 
-# Rows (param, table, value, paper deg, model deg, error deg) for every given table.
 def given_comparison(law=None, cal=DEFAULT_CALIBRATION) -> list[tuple]:
+    """Rows (param, table, value, paper deg, model deg, error deg) for every given table (values in the paper's units,
+    mm for lengths).
+    """
     rows = []
     for param, (table, _unit, values, paper) in GIVEN.items():
         _, model = sweep(param, [to_si(param, v) for v in values], PRESSURE, initial_design(), law, cal)
@@ -19,13 +21,13 @@ def given_comparison(law=None, cal=DEFAULT_CALIBRATION) -> list[tuple]:
     return rows
 
 
-# Mean absolute error (deg) of the model on the given tables.
 def mean_absolute_error(law=None, cal=DEFAULT_CALIBRATION) -> float:
+    """Mean absolute error (deg) of the model on the given tables."""
     return float(np.mean([abs(r[5]) for r in given_comparison(law, cal)]))
 
 
-# Model predictions (deg) for the withheld sweeps: {param: (table, values, angles)}.
 def withheld_predictions(law=None, cal=DEFAULT_CALIBRATION) -> dict:
+    """Model predictions (deg) for the withheld sweeps: {param: (table, values, angles)}."""
     out = {}
     for param, (table, _unit, values) in WITHHELD.items():
         _, model = sweep(param, [to_si(param, v) for v in values], PRESSURE, initial_design(), law, cal)

@@ -16,8 +16,9 @@ def _mm(v: float) -> str:
     return f"{v / MM:.2f} mm"
 
 
-# The finger solid of a design the mould can be made for; raises MouldError naming what the geometry cannot hold.
 def checked_solid(geom: FingerGeometry) -> FingerSolid:
+    """The finger solid of a design the mould can be made for; raises MouldError naming what the geometry cannot hold.
+    """
     problems = []
     if geom.airbag_width >= geom.pitch:
         problems.append(f"airbag width a {_mm(geom.airbag_width)} must be smaller than the pitch x {_mm(geom.pitch)}")
@@ -31,8 +32,8 @@ def checked_solid(geom: FingerGeometry) -> FingerSolid:
         raise MouldError(f"impossible design: {exc}") from None
 
 
-# Where the tube socket sits: (axis height z, radius, depth from the inlet face) for a checked solid.
 def port_axis(solid: FingerSolid, opts: MouldOptions) -> tuple[float, float, float]:
+    """Where the tube socket sits: (axis height z, radius, depth from the inlet face), m, for a checked solid."""
     g = solid.geometry
     r = opts.tube_od / 2.0
     z_floor = g.bottom + max(opts.min_wall, g.passage_side / 2.0)
@@ -40,8 +41,8 @@ def port_axis(solid: FingerSolid, opts: MouldOptions) -> tuple[float, float, flo
     return z_floor + r, r, depth
 
 
-# Raises MouldError listing every wall, rib, core or hole that cannot be printed, cast or pulled.
 def check_printable(solid: FingerSolid, opts: MouldOptions) -> None:
+    """Raises MouldError listing every wall, rib, core or hole that cannot be printed, cast or pulled."""
     g = solid.geometry
     problems = []
     for name in ("tube_od", "min_wall", "nozzle", "density", "shell", "rim", "bolt_d", "key_d", "key_h",

@@ -12,8 +12,8 @@ from .shapes import merge_soup
 SCALE = 1000.0  # m -> mm, the unit slicers expect
 
 
-# Binary STL of a solid given as vertices (m) and triangles.
 def stl_bytes(vertices: np.ndarray, triangles: np.ndarray, name: str) -> bytes:
+    """Binary STL (mm) of a solid given as vertices (m) and triangles."""
     v = np.asarray(vertices, dtype=float) * SCALE
     tri = v[np.asarray(triangles)]
     normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -25,8 +25,8 @@ def stl_bytes(vertices: np.ndarray, triangles: np.ndarray, name: str) -> bytes:
     return header + struct.pack("<I", len(tri)) + records.tobytes()
 
 
-# Vertices (mm) and triangles read back from binary STL bytes, corners merged.
 def read_stl(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (mm) and triangles read back from binary STL bytes, corners merged."""
     (count,) = struct.unpack_from("<I", data, 80)
     records = np.frombuffer(data, dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")], count=count,
                             offset=84)
@@ -45,8 +45,8 @@ _RELS = """<?xml version="1.0" encoding="UTF-8"?>
 _NS = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"
 
 
-# A 3MF package holding one object: the solid given as vertices (m) and triangles.
 def threemf_bytes(vertices: np.ndarray, triangles: np.ndarray, name: str) -> bytes:
+    """A 3MF package (mm) holding one object: the solid given as vertices (m) and triangles."""
     v = np.asarray(vertices, dtype=float) * SCALE
     verts = "".join(f'<vertex x="{x:.6f}" y="{y:.6f}" z="{z:.6f}"/>' for x, y, z in v)
     tris = "".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>' for a, b, c in np.asarray(triangles))
@@ -62,8 +62,8 @@ def threemf_bytes(vertices: np.ndarray, triangles: np.ndarray, name: str) -> byt
     return buf.getvalue()
 
 
-# Vertices (mm) and triangles of the first object of a 3MF package.
 def read_3mf(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (mm) and triangles of the first object of a 3MF package."""
     import xml.etree.ElementTree as ET
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         root = ET.fromstring(z.read("3D/3dmodel.model"))

@@ -13,6 +13,9 @@ SILICONE_DENSITY_ESTIMATE = 1070.0
 
 @dataclass(frozen=True)
 class MouldOptions:
+    """Printing and casting options of a mould: tube, walls, nozzle, draft (deg), shell, keys, bolts, pour and vent
+    holes (m), silicone density (kg/m^3).
+    """
     tube_od: float = 4 * MM          # outer diameter of the supply tube glued into the inlet
     min_wall: float = 0.8 * MM       # thinnest wall the printer (and the cast silicone) holds
     nozzle: float = 0.4 * MM         # printer nozzle: no rib narrower than this
@@ -32,4 +35,5 @@ class MouldOptions:
     head: float = 2 * MM             # port pin head thickness (stops it at the right depth)
 
     def with_(self, **changes) -> "MouldOptions":
+        """A copy with the given options replaced (lengths in m)."""
         return replace(self, **changes)

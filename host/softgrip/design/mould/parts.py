@@ -30,17 +30,22 @@ EPS = 0.05 * MM  # how far a feature reaches into the part that carries it, so u
 
 @dataclass
 class Part:
+    """One printed part: file stem, title, its solid in the finger frame (m) and the transform onto the print bed."""
     name: str               # file stem
     title: str
     solid: Manifold         # assembled position, finger frame, m
     to_print: np.ndarray    # 4x4: finger frame -> print bed (z up, on z = 0)
 
     def printed(self) -> Manifold:
+        """The part's solid placed on the print bed (z up, on z = 0), m."""
         return self.solid.transform(self.to_print[:3, :].tolist())
 
 
 @dataclass
 class Mould:
+    """A design's mould: its parts in casting order, key, bolt, vent and pour positions (m), the tube socket, and the
+    cast volumes.
+    """
     geometry: FingerGeometry
     options: MouldOptions
     finger: FingerSolid
@@ -53,8 +58,10 @@ class Mould:
     socket_solid: Manifold | None = None         # the tube socket inside the finger (x = 0 .. depth)
     _cache: dict = field(default_factory=dict, repr=False)
 
-    # The cast finger body: the region over the base layer that the assembled body mould, lid and pin leave empty.
     def body_cavity(self) -> Manifold:
+        """The cast finger body (m): the region over the base layer that the assembled body mould, lid and pin leave
+        empty.
+        """
         if "body" in self._cache:
             return self._cache["body"]
         g = self.geometry
@@ -64,21 +71,21 @@ class Mould:
             [p["body_mould"].solid, p["core_lid"].solid, p["port_pin"].solid], _union())
         return self._cache["body"]
 
-    # The cast base layer: the region under the body that the tray leaves empty.
     def base_cavity(self) -> Manifold:
+        """The cast base layer (m): the region under the body that the tray leaves empty."""
         g = self.geometry
         return box((0.0, -g.width / 2, 0.0), (g.length, g.width / 2, g.bottom)) - self.parts["tray"].solid
 
-    # The silicone the casting takes: body plus base layer (m^3).
     def casting_volume(self) -> float:
+        """The silicone the casting takes: body plus base layer (m^3)."""
         return self.body_cavity().volume() + self.base_cavity().volume()
 
-    # The air passage of the finger solid as one solid (where the tube socket meets it, the pin forms it).
     def passage_solid(self) -> Manifold:
+        """The air passage of the finger solid as one solid, m (where the tube socket meets it, the pin forms it)."""
         return Manifold.batch_boolean([box(b.lo, b.hi) for b in self.finger.passage], _union())
 
-    # The cores the lid carries (airbags and passage rib, plate excluded), as one solid.
     def cores(self) -> Manifold:
+        """The cores the lid carries (airbags and passage rib, plate excluded), as one solid, m."""
         g, o = self.geometry, self.options
         above = box((-o.rim, -g.width / 2 - o.rim, g.bottom), (g.length + o.rim, g.width / 2 + o.rim, g.height))
         keys = Manifold.batch_boolean([rod_z(g.bottom - EPS, g.bottom + o.key_h, o.key_d, x, y) for x, y in self.keys],
@@ -97,8 +104,8 @@ def _translate(dx=0.0, dy=0.0, dz=0.0) -> np.ndarray:
     return t
 
 
-# Every part of the mould of a design; raises MouldError (one line) when it cannot be printed or cast.
 def build_mould(geom: FingerGeometry, opts: MouldOptions | None = None) -> Mould:
+    """Every part of the mould of a design; raises MouldError (one line) when it cannot be printed or cast."""
     opts = opts or MouldOptions()
     solid = checked_solid(geom)
     check_printable(solid, opts)

@@ -44,8 +44,8 @@ def _draw(ax, vertices, triangles, colour, view) -> None:
     ax.set_axis_off()
 
 
-# PNG bytes showing every part of the mould, one panel each.
 def preview_png(mould: Mould, dpi: int = 90) -> bytes:
+    """PNG bytes showing every part of the mould, one panel each (sizes in mm)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -91,9 +91,10 @@ def _fill(ax, contours, colour, dz=0.0, label=None):
     ax.add_patch(PathPatch(Path(verts, codes), facecolor=colour, edgecolor="k", linewidth=0.4, label=label))
 
 
-# PNG bytes of two cuts through the assembled mould with the cast silicone in it: along the finger through the
-# passage and the tube socket (y = 0), and across it through airbag 2; the tray is drawn below, moved down.
 def section_png(mould: Mould, dpi: int = 90) -> bytes:
+    """PNG bytes of two cuts through the assembled mould with the cast silicone in it: along the finger through the
+    passage and the tube socket (y = 0), and across it through airbag 2; the tray is drawn below, moved down.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

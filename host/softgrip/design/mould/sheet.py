@@ -7,8 +7,8 @@ from .parts import Mould
 MIX_MARGIN = 0.15  # extra mixed over the cavity volume: what stays in the cup and the pour hole
 
 
-# The casting sheet of a mould as Markdown.
 def casting_sheet(mould: Mould) -> str:
+    """The casting sheet of a mould as Markdown (volumes in cm^3, masses in g)."""
     g, o = mould.geometry, mould.options
     body, base = mould.body_cavity().volume(), mould.base_cavity().volume()
     total, reference = body + base, mould.finger.silicone_volume

@@ -10,8 +10,9 @@ from .shapes import mesh_arrays, topology
 from .sheet import casting_sheet
 
 
-# File name -> content of every output of a mould: STL and 3MF per part, preview.png and section.png, casting.md.
 def mould_files(mould: Mould, preview: bool = True) -> dict[str, bytes]:
+    """File name -> content of every output of a mould: STL and 3MF per part, preview.png and section.png, casting.md.
+    """
     files = {}
     for part in mould.parts.values():
         v, t = mesh_arrays(part.printed())
@@ -27,8 +28,8 @@ def mould_files(mould: Mould, preview: bool = True) -> dict[str, bytes]:
     return files
 
 
-# Writes the files into out_dir (made if missing); returns their paths.
 def write_files(files: dict[str, bytes], out_dir: Path) -> list[Path]:
+    """Writes the files into out_dir (made if missing); returns their paths."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, data in files.items():

@@ -16,8 +16,8 @@ _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-zA-
 
 
 def parse_quantity(text: str | float, table: dict[str, float], default_unit: str | None, what: str) -> float:
-    """Parses text such as "50kPa", "0.5 MPa", "7psi" (or a bare number, read in default_unit) into SI using table, whose
-    factors convert each unit to SI.
+    """Parses text such as "50kPa", "0.5 MPa", "7psi" (or a bare number, read in default_unit) into SI using table,
+    whose factors convert each unit to SI.
     """
     if isinstance(text, (int, float)):
         return float(text) * table[default_unit.lower()] if default_unit else float(text)

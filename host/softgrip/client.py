@@ -45,7 +45,7 @@ class Identity:
 @dataclass
 class Status:
     """The board's status (GET_STATUS): fault bits, per-channel fault bits, link counters, uptime (s), worst tick
-    (tick_max), reset cause.
+    (tick_max, CPU cycles), reset cause.
     """
     faults: int
     channel_faults: list[int]

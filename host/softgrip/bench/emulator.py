@@ -103,8 +103,9 @@ def _step(rig: str | None) -> tuple[float, float, float]:
 
 
 def run() -> list[Figure]:
-    """Figures of the emulator: speed (x real time) of the native and avr backends under load, the control tick's cost
-    (CPU cycles) in simavr, against simavr's own ceiling measured in the same run.
+    """Figures of the emulator: the control tick's cost (CPU cycles) and CPU load (%) in simavr, emulation speed
+    (x real time) of the avr and native backends against simavr's own ceiling measured in the same run, and the
+    telemetry rate (frames/s) received without loss.
     """
     from ..emulator.backends import simavr_available
     figs: list[Figure] = []

@@ -213,8 +213,8 @@ def read_stack_low(path: Path) -> int:
 
 
 def run() -> list[Figure]:
-    """Figures of the firmware: flash and static RAM (bytes), stack margin, tick cost (CPU cycles) per scenario and the
-    fuzz counts, against their budgets.
+    """Figures of the firmware: flash and static RAM (bytes), the frame-parser fuzz, the telemetry frame (bytes) and
+    rate (frames/s) on the link, tick cost (CPU cycles) per scenario and the stack's margin, against their budgets.
     """
     figs = []
     sizes = avr_sizes(build_firmware())

@@ -97,8 +97,8 @@ class TelemetryDecoder:
         self._structs: dict[int, struct.Struct] = {}
 
     def decode(self, payload: bytes, received: float = 0.0) -> Telemetry:
-        """Decodes one TELEMETRY payload into a Telemetry (SI units) received at `received` (host wall clock, s since the epoch); DecodeError
-        when the length fits no channel count.
+        """Decodes one TELEMETRY payload into a Telemetry (SI units) received at `received` (host wall clock, s since
+        the epoch); DecodeError when the length fits no channel count.
         """
         st = self._structs.get(len(payload))
         if st is None:

@@ -110,7 +110,7 @@ class Harness:
         return HarnessDied(f"emulator harness exited (code {self.proc.returncode}): {tail}")
 
     def advance(self, cycles: int) -> Step:
-        """Runs the MCU for n CPU cycles and collects what it did."""
+        """Runs the MCU for `cycles` CPU cycles and collects what it did."""
         self._send(_ADVANCE.pack(b"A", cycles))
         return self._read_until_done()
 

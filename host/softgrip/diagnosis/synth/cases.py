@@ -54,7 +54,7 @@ class Case:
 
 def draw_effect(name: str, rng: np.random.Generator, cfg: PlantConfig):
     """Truth parameters of one hidden effect (channel params, global params, material override), in the truth kernel's
-    units (s, V, fractions).
+    units (SI units or fractions).
     """
     u = rng.uniform
     sgn = rng.choice([-1.0, 1.0])

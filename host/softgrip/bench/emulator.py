@@ -103,6 +103,10 @@ def _step(rig: str | None) -> tuple[float, float, float]:
 
 
 def run() -> list[Figure]:
+    """Figures of the emulator: the control tick's cost (CPU cycles) and CPU load (%) in simavr, emulation speed
+    (x real time) of the avr and native backends against simavr's own ceiling measured in the same run, and the
+    telemetry rate (frames/s) received without loss.
+    """
     from ..emulator.backends import simavr_available
     figs: list[Figure] = []
     native = _loaded_run("native", 30.0, 5000.0)

@@ -1,2 +1,2 @@
 """softgrip: firmware and host toolkit for pneumatic soft grippers."""
-__version__ = "0.1.0"
+__version__ = "0.2.0"

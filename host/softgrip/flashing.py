@@ -94,5 +94,5 @@ def flash_platformio(port: str) -> str:
     proc = subprocess.run([pio, "run", "-d", str(REPO), "-e", "mega2560", "-t", "upload", "--upload-port", port],
                           capture_output=True, text=True)
     if proc.returncode != 0:
-        raise SoftgripError(f"pio upload failed: {(proc.stderr or proc.stdout).strip().splitlines()[-1:]}")
+        raise SoftgripError("pio upload failed: " + ((proc.stderr or proc.stdout).strip().splitlines() or ["unknown error"])[-1])
     return proc.stdout

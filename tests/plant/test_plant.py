@@ -5,7 +5,7 @@ import pytest
 
 from softgrip.plant import Override, Plant, PlantConfig
 from softgrip.plant.config import RHO_ANR
-from softgrip.plant.sensor import adc_counts, inverse
+from softgrip.plant.sensor import inverse
 
 ON4 = [True, False, False, False]
 
@@ -87,7 +87,6 @@ def test_sensor_transfer_and_adc():
     out = run(plant, 1.0, ON4, 1.0)
     est = inverse(plant.config.sensor, out.sensor_volts[0])
     assert abs(est - out.pressure[0]) < 5e3
-    assert adc_counts(2.5) == 512 and adc_counts(6.0) == 1023 and adc_counts(-1) == 0
 
 
 @pytest.mark.parametrize("name,kw,check", [

@@ -36,7 +36,7 @@
 namespace cfg {
 constexpr uint8_t CHANNELS = SG_CHANNELS;
 constexpr uint8_t FW_MAJOR = 0;
-constexpr uint8_t FW_MINOR = 1;
+constexpr uint8_t FW_MINOR = 2;
 constexpr uint8_t FW_PATCH = 0;
 constexpr uint32_t GIT_HASH = SG_GIT_HASH;
 constexpr uint32_t BAUD = SG_BAUD;

@@ -2,14 +2,12 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 from ..errors import SoftgripError
 from ..units import parse_pressure
 from .design_fea import add_fe_options, fea_sweep, fea_table_cli, register_fea
 
-_GEOM_FLAGS = {"W": "width", "b": "airbag_length", "a": "airbag_width", "H": "airbag_depth", "x": "pitch",
-               "height": "height", "bottom": "bottom", "groove": "groove_width", "end": "end_length"}
+from .design_flags import add_design_flags, design_from_args
 
 
 def register(subparsers) -> None:
@@ -17,10 +15,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("design", help="finger design model: predict, sweep, compare with the paper")
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
     pr = sub.add_parser("predict", help="bending angle, blocked force and grasp of one design")
-    pr.add_argument("--base", default="final", help="initial (seed 2.1) or final (seed 2.3, default)")
-    for flag in _GEOM_FLAGS:
-        pr.add_argument(f"--{flag}", type=float, default=None, help=f"{_GEOM_FLAGS[flag]} in mm")
-    pr.add_argument("--n", type=int, default=None, help="number of airbags")
+    add_design_flags(pr)
     pr.add_argument("--pressure", default="70kPa", help="chamber pressure (default 70kPa)")
     pr.add_argument("--mass", default=None, help="object mass to check the grasp for, e.g. 300g")
     pr.add_argument("--fingers", type=int, default=4, help="fingers in the grasp (default 4)")
@@ -42,7 +37,7 @@ def register(subparsers) -> None:
     tb.set_defaults(func=_table)
     from .mould import add_mould_action
     add_mould_action(sub)
-    register_fea(sub, _GEOM_FLAGS)
+    register_fea(sub)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
@@ -76,11 +71,7 @@ def _predict(args) -> int:
     from ..plant.grasp import grasp_capacity
     from ..plant.mechanics import blocked_force, bounded_angle, contact_pressure, geometry_arrays
     from ..units import parse_mass
-    geom = _base(args.base)
-    changes = {field: getattr(args, flag) * MM for flag, field in _GEOM_FLAGS.items() if getattr(args, flag) is not None}
-    if args.n is not None:
-        changes["n_airbags"] = args.n
-    geom = replace(geom, **changes)
+    geom = design_from_args(args)
     try:
         geom.check()
     except ValueError as exc:

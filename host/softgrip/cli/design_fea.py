@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SoftgripError
+from .design_flags import add_design_flags, design_from_args
 
 MM = 1e-3
 
@@ -22,13 +23,10 @@ def add_fe_options(p, mesh_default=None) -> None:
     p.add_argument("--cache", default=None, help="FE results cache directory (default ~/.cache/softgrip/fea)")
 
 
-def register_fea(sub, geom_flags) -> None:
+def register_fea(sub) -> None:
     """Adds the `design fea` action and its options to the `design` command's subparsers."""
     fe = sub.add_parser("fea", help="finite-element analysis of one design: angle, contact, volume, blocked force")
-    fe.add_argument("--base", default="final", help="initial (seed 2.1) or final (seed 2.3, default)")
-    for flag in geom_flags:
-        fe.add_argument(f"--{flag}", type=float, default=None, help=f"{geom_flags[flag]} in mm")
-    fe.add_argument("--n", type=int, default=None, help="number of airbags")
+    add_design_flags(fe)
     fe.add_argument("--pressure", default="70kPa", help="chamber pressure (default 70kPa)")
     fe.add_argument("--png", default=None, help="write the deformed side view to this PNG")
     fe.add_argument("--vtu", default=None, help="write the deformed finger (displacement field) to this VTU")
@@ -36,7 +34,7 @@ def register_fea(sub, geom_flags) -> None:
     fe.add_argument("--stop-at-contact", action="store_true", help="end the load path at the first self-contact")
     fe.add_argument("--json", action="store_true", help="print JSON")
     add_fe_options(fe, mesh_default=2.0)
-    fe.set_defaults(func=_fea, geom_flags=geom_flags)
+    fe.set_defaults(func=_fea)
 
 
 def law_of(text):
@@ -72,19 +70,10 @@ def _progress_line(text):
 
 # Handler of `design fea`.
 def _fea(args) -> int:
-    from dataclasses import replace
     from ..design.fea import ConvergenceError, FEInputError, analyse
     from ..design.fea.output import write_png, write_vtu
-    from ..design.sweep import base_design
     from .design import _pressure
-    try:
-        geom = base_design(args.base)
-    except ValueError as exc:
-        raise SoftgripError(str(exc)) from None
-    changes = {f: getattr(args, k) * MM for k, f in args.geom_flags.items() if getattr(args, k) is not None}
-    if args.n is not None:
-        changes["n_airbags"] = args.n
-    geom = replace(geom, **changes)
+    geom = design_from_args(args)
     try:
         geom.check()
     except ValueError as exc:

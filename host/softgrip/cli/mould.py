@@ -1,7 +1,6 @@
 """`softgrip design mould`: the printable mould of a finger design (lengths in mm unless a unit is given)."""
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -15,12 +14,9 @@ _EXTRA_FLAGS = {"groove-depth": "groove_depth"}
 
 def add_mould_action(sub) -> None:
     """Adds the `mould` action and its options (lengths in mm by default) to the `design` command's subparsers."""
-    from .design import _GEOM_FLAGS
+    from .design_flags import add_design_flags
     p = sub.add_parser("mould", help="printable mould parts (STL, 3MF), preview and casting sheet of one design")
-    p.add_argument("--base", default="final", help="initial (seed 2.1) or final (seed 2.3, default)")
-    for flag, field in {**_GEOM_FLAGS, **_EXTRA_FLAGS}.items():
-        p.add_argument(f"--{flag}", type=float, default=None, help=f"{field} in mm")
-    p.add_argument("--n", type=int, default=None, help="number of airbags")
+    add_design_flags(p, _EXTRA_FLAGS)
     p.add_argument("--passage", type=float, default=None, help="air passage cross-section in mm^2")
     p.add_argument("--tube-od", default="4mm", help="outer diameter of the supply tube (default 4mm)")
     p.add_argument("--min-wall", default="0.8mm", help="thinnest printed or cast wall (default 0.8mm)")
@@ -48,20 +44,11 @@ def _density(text: str) -> float:
 def _mould(args) -> int:
     from ..design.mould import MouldError, MouldOptions, build_mould
     from ..design.mould.write import mould_files, write_files
-    from ..design.sweep import base_design
     from ..plant.geometry import MM
-    from .design import _GEOM_FLAGS
+    from .design_flags import design_from_args
     start = time.perf_counter()
-    try:
-        geom = base_design(args.base)
-    except ValueError as exc:
-        raise SoftgripError(str(exc)) from None
-    changes = {field: getattr(args, flag.replace("-", "_")) * MM for flag, field in {**_GEOM_FLAGS, **_EXTRA_FLAGS}.items()
-               if getattr(args, flag.replace("-", "_")) is not None}
-    if not all(math.isfinite(v) for v in changes.values()):
-        raise SoftgripError("design lengths must be finite numbers (mm)")
-    if args.n is not None:
-        changes["n_airbags"] = args.n
+    geom = design_from_args(args, _EXTRA_FLAGS)
+    changes = {}
     if args.passage is not None:
         changes["passage_area"] = args.passage * MM * MM
     opts = MouldOptions(tube_od=parse_length(args.tube_od), min_wall=parse_length(args.min_wall),

@@ -7,7 +7,7 @@ from ..errors import SoftgripError
 from ..units import parse_pressure
 from .design_fea import add_fe_options, fea_sweep, fea_table_cli, register_fea
 
-from .design_flags import add_design_flags, design_from_args
+from .design_flags import add_design_flags, checked_design_from_args
 
 
 def register(subparsers) -> None:
@@ -71,11 +71,7 @@ def _predict(args) -> int:
     from ..plant.grasp import grasp_capacity
     from ..plant.mechanics import blocked_force, bounded_angle, contact_pressure, geometry_arrays
     from ..units import parse_mass
-    geom = design_from_args(args)
-    try:
-        geom.check()
-    except ValueError as exc:
-        raise SoftgripError(f"impossible design: {exc}") from None
+    geom = checked_design_from_args(args)
     if args.fingers < 1 or args.friction < 0:
         raise SoftgripError("--fingers must be >= 1 and --friction >= 0")
     p = _pressure(args.pressure)

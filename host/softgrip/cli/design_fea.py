@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SoftgripError
-from .design_flags import add_design_flags, design_from_args
+from .design_flags import add_design_flags, checked_design_from_args
 
 MM = 1e-3
 
@@ -73,11 +73,7 @@ def _fea(args) -> int:
     from ..design.fea import ConvergenceError, FEInputError, analyse
     from ..design.fea.output import write_png, write_vtu
     from .design import _pressure
-    geom = design_from_args(args)
-    try:
-        geom.check()
-    except ValueError as exc:
-        raise SoftgripError(f"impossible design: {exc}") from None
+    geom = checked_design_from_args(args)
     p = _pressure(args.pressure)
     s = fe_settings(args)
     try:

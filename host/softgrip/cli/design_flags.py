@@ -36,3 +36,12 @@ def design_from_args(args, extra: dict | None = None):
     if args.n is not None:
         changes["n_airbags"] = args.n
     return replace(geom, **changes)
+
+
+def checked_design_from_args(args):
+    """design_from_args, checked: an impossible design is a one-line SoftgripError."""
+    geom = design_from_args(args)
+    try:
+        return geom.check()
+    except ValueError as exc:
+        raise SoftgripError(f"impossible design: {exc}") from None

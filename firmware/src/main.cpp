@@ -6,17 +6,19 @@
 #include "core/app.h"
 #include "core/platform.h"
 
-// Sleeps in idle mode (timers, ADC and UART keep running) until the next interrupt, unless a tick is due. The
-// check and the sleep are one critical section: `sei` takes effect after the following `sleep`, so an interrupt
-// that makes a tick due between the check and the sleep wakes the CPU instead of being slept through.
-static void idle_until_interrupt() {
+// Sleeps in idle mode (timers, ADC and UART keep running) until the main loop has work (app::has_work): a wake-up
+// that brings none, such as the transmitter's interrupt for the next byte, sleeps again at once. Each check and the
+// sleep after it are one critical section: `sei` takes effect after the following `sleep`, so an interrupt that
+// brings work between the check and the sleep wakes the CPU instead of being slept through.
+static void idle_until_work() {
   cli();
-  if (!platform::tick_due()) {
+  while (!app::has_work()) {
     set_sleep_mode(SLEEP_MODE_IDLE);
     sleep_enable();
     sei();
     sleep_cpu();
     sleep_disable();
+    cli();
   }
   sei();
 }
@@ -29,6 +31,6 @@ int main() {
   for (;;) {
     while (board::take_tick()) app::tick();  // late ticks (after a slow poll) run back to back
     app::poll();
-    idle_until_interrupt();  // every source of work (tick, UART, ADC) is an interrupt
+    idle_until_work();  // every source of work (tick, UART) is an interrupt
   }
 }

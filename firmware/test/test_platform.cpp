@@ -126,6 +126,9 @@ bool uart_write(const uint8_t* data, uint8_t n) {
   return true;
 }
 
+// True while the test's receive queue holds a byte.
+bool uart_rx_pending() { return !rx_queue.empty(); }
+
 // Takes one received byte if there is one.
 bool uart_read(uint8_t& byte) {
   if (rx_queue.empty()) return false;

@@ -158,6 +158,9 @@ bool uart_read(uint8_t& byte) {
   return true;
 }
 
+// True while the receive ring holds a byte.
+bool uart_rx_pending() { return rx_tail != rx_head; }
+
 // Bytes lost to a full ring or a hardware overrun.
 uint16_t uart_rx_overflows() {
   uint16_t v;

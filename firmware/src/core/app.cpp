@@ -117,4 +117,11 @@ void poll() {
   telemetry::poll();
 }
 
+// True when poll() has work that no tick brought: a due tick, or a received byte whose reply would fit. Everything
+// else poll() does (EEPROM steps, segments, telemetry) follows a tick, so a wake-up that brings neither, such as
+// the transmitter taking the next byte, can go back to sleep. Callable with interrupts disabled.
+bool has_work() {
+  return platform::tick_due() || (platform::uart_rx_pending() && platform::uart_tx_free() >= link::REPLY_RESERVE);
+}
+
 }  // namespace app

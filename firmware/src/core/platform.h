@@ -32,6 +32,8 @@ bool uart_write(const uint8_t* data, uint8_t n);
 uint16_t uart_tx_free();
 // Takes one received byte if there is one.
 bool uart_read(uint8_t& byte);
+// True while a received byte waits to be taken (callable with interrupts disabled).
+bool uart_rx_pending();
 // Number of bytes lost because the receive queue was full.
 uint16_t uart_rx_overflows();
 // Feeds the hardware watchdog.

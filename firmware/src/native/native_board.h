@@ -27,6 +27,7 @@ void emit_pump(uint8_t duty255);
 bool tx_push(const uint8_t* data, uint8_t n);
 uint16_t tx_free();
 bool rx_pop(uint8_t& b);
+bool rx_waiting();
 // EEPROM image, written through to the backing file.
 void eeprom_read(uint16_t addr, uint8_t* dst, uint16_t n);
 void eeprom_write(uint16_t addr, const uint8_t* src, uint16_t n);

@@ -115,6 +115,9 @@ bool tx_push(const uint8_t* data, uint8_t n) {
 // Free bytes in the transmit queue.
 uint16_t tx_free() { return (uint16_t)(cfg::UART_TX_SIZE - tx_count); }
 
+// True while the receive queue holds a byte.
+bool rx_waiting() { return rx_count != 0; }
+
 // Takes one received byte if there is one.
 bool rx_pop(uint8_t& b) {
   if (!rx_count) return false;
@@ -165,7 +168,7 @@ void uart_byte_time() {
   }
 }
 
-// Runs the board for n cycles: main-loop polls every 10 us, ticks every 1 ms, UART bytes at the line rate.
+// Runs the board for n cycles: main-loop polls every 10 us when there is work, ticks every 1 ms, UART bytes at the line rate.
 void advance(uint64_t n) {
   uint64_t target = s.cycle + n;
   while (s.cycle < target) {
@@ -178,8 +181,9 @@ void advance(uint64_t n) {
     if (next > target) next = target;
     s.cycle = next;
     if (s.cycle == next_byte) uart_byte_time();
-    if (s.cycle == next_tick) app::tick();
-    app::poll();
+    bool ticked = s.cycle == next_tick;
+    if (ticked) app::tick();
+    if (ticked || app::has_work()) app::poll();  // a poll with neither would find nothing to do
   }
   flush_tx();
   put8('D');

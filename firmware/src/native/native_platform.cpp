@@ -53,6 +53,9 @@ uint16_t uart_tx_free() { return board::tx_free(); }
 // Takes one received byte if there is one.
 bool uart_read(uint8_t& byte) { return board::rx_pop(byte); }
 
+// True while the receive queue holds a byte.
+bool uart_rx_pending() { return board::rx_waiting(); }
+
 // Bytes lost to a full receive queue.
 uint16_t uart_rx_overflows() { return board::s.rx_overflows; }
 

@@ -30,6 +30,7 @@ bool estop_input() { return false; }
 bool uart_write(const uint8_t*, uint8_t) { return true; }
 uint16_t uart_tx_free() { return 0; }
 bool uart_read(uint8_t&) { return false; }
+bool uart_rx_pending() { return false; }
 uint16_t uart_rx_overflows() { return 0; }
 void watchdog_kick() {}
 void storage_read(uint16_t, uint8_t* dst, uint16_t n) { memset(dst, 0xFF, n); }

@@ -13,6 +13,7 @@ import serial
 from . import protocol as P
 from .errors import SoftgripError
 from .link import CommandRefused, DeviceLost, FrameLink
+from .frame_queue import BatchQueue
 from .protocol.telemetry import Telemetry
 from .session import Session
 from .transport import DEFAULT_BAUD, open_link, resets_on_open
@@ -111,8 +112,8 @@ class Device:
         return self.frames.decoder
 
     @property
-    def telemetry(self) -> queue.Queue:
-        """The queue of received Telemetry frames."""
+    def telemetry(self) -> BatchQueue:
+        """The queue of received Telemetry frames (queue.Queue's get/get_nowait/qsize, and drain)."""
         return self.frames.telemetry
 
     @property
@@ -357,14 +358,7 @@ class Device:
 
     def drain_telemetry(self) -> list[Telemetry]:
         """Every telemetry frame received and not yet read."""
-        out = []
-        while True:
-            try:
-                t = self.telemetry.get_nowait()
-            except queue.Empty:
-                return out
-            if t is not None:
-                out.append(t)
+        return [t for t in self.telemetry.drain() if t is not None]
 
     def subscribe(self, callback: Callable[[Telemetry], None]) -> None:
         """Calls callback(telemetry) from the reader thread for every telemetry frame."""

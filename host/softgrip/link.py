@@ -2,7 +2,6 @@
 replies to requests, and the telemetry queue with its gap count."""
 from __future__ import annotations
 
-import queue
 import threading
 import time
 from dataclasses import dataclass, field
@@ -12,6 +11,7 @@ import serial
 
 from . import protocol as P
 from .errors import SoftgripError
+from .frame_queue import BatchQueue
 from .protocol.codec import DecodeError
 from .protocol.telemetry import MSG_ID as TELEMETRY_ID
 from .protocol.telemetry import Telemetry, TelemetryDecoder
@@ -53,7 +53,7 @@ class FrameLink:
         self.retries = retries
         self.decoder = P.FrameDecoder()
         self.telemetry_decoder = TelemetryDecoder()
-        self.telemetry: queue.Queue = queue.Queue()
+        self.telemetry = BatchQueue()          # Telemetry frames in order; None once the link is lost
         self.gaps = 0                     # telemetry frames missing (counter jumps)
         self.decode_errors = 0            # verified frames whose payload did not fit their message
         self.error: Exception | None = None
@@ -107,15 +107,17 @@ class FrameLink:
                 self._dispatch(self.decoder.feed(data), time.time())
 
     def _dispatch(self, frames: list[P.Frame], now: float) -> None:
+        received = []                    # telemetry of this read, queued in one go
+        decode = self.telemetry_decoder.decode
         for fr in frames:
             if fr.msg_id == TELEMETRY_ID:
                 try:
-                    t = self.telemetry_decoder.decode(fr.payload, now)
+                    t = decode(fr.payload, now)
                 except DecodeError:
                     self.decode_errors += 1
                     continue
                 self._count_gap(t.counter)
-                self.telemetry.put(t)
+                received.append(t)
                 for cb in self._subscribers:
                     cb(t)
             elif fr.msg_id == _ACK:
@@ -138,6 +140,7 @@ class FrameLink:
                     self._reply_event.notify_all()
             else:
                 self.decode_errors += 1
+        self.telemetry.extend(received)
 
     def _count_gap(self, counter: int) -> None:
         if self._last_counter is not None:

@@ -21,6 +21,7 @@
 #include "config.h"
 #include "lockstep.h"
 #include "native_board.h"
+#include "plant_loop.h"
 
 namespace board {
 
@@ -92,6 +93,7 @@ void emit_port(char port, uint8_t value) {
   put_le(s.cycle, 8);
   put8((uint8_t)port);
   put8(value);
+  if (pl_running) pl_edge(s.cycle, port, value);
 }
 
 // Emits a pump duty event ('M': cycle, duty in 1/65535).
@@ -99,7 +101,9 @@ void emit_pump(uint8_t duty255) {
   flush_tx();
   put8('M');
   put_le(s.cycle, 8);
-  put_le((uint64_t)duty255 * 65535u / 255u, 2);
+  uint32_t duty = (uint32_t)duty255 * 65535u / 255u;
+  put_le(duty, 2);
+  if (pl_running) pl_edge(s.cycle, 'M', duty);
 }
 
 // Queues n bytes for the UART, or nothing when they do not all fit.
@@ -169,7 +173,7 @@ void uart_byte_time() {
 }
 
 // Runs the board for n cycles: main-loop polls every 10 us when there is work, ticks every 1 ms, UART bytes at the line rate.
-void advance(uint64_t n) {
+void run_cycles(uint64_t n) {
   uint64_t target = s.cycle + n;
   while (s.cycle < target) {
     uint64_t since = s.cycle - s.boot_cycle;
@@ -185,9 +189,20 @@ void advance(uint64_t n) {
     if (ticked) app::tick();
     if (ticked || app::has_work()) app::poll();  // a poll with neither would find nothing to do
   }
+}
+
+// Appends 'D' with the cycle count: the end of a command's answer.
+void put_done() {
   flush_tx();
   put8('D');
   put_le(s.cycle, 8);
+}
+
+// Sets analog input `index` (0..15) or the ADC reference (LS_VREF_INDEX), in 100 uV units.
+void set_analog(uint8_t index, uint32_t units) {
+  if (index == LS_VREF_INDEX) vref_units = units;
+  else if (index < 16) adc_units[index] = (uint16_t)(units > 65535 ? 65535 : units);
+  update_adc();
 }
 
 // Reads exactly n bytes from stdin; exits when Python has gone.
@@ -201,6 +216,19 @@ void read_exact(void* p, size_t n) {
     n -= (size_t)r;
   }
 }
+// The 'L' command: a batch of steps with the plant inside the harness (plant_loop.h), then 'Y' and 'D'.
+void run_batch() {
+  uint32_t step_cycles;
+  uint32_t steps = pl_begin(read_exact, s.cycle, &step_cycles);
+  for (uint32_t i = 0; i < steps; i++) {
+    run_cycles(step_cycles);
+    pl_end_step(s.cycle, i, set_analog);
+  }
+  flush_tx();
+  pl_finish(put);
+  put_done();
+}
+
 // Reads a little-endian integer of n bytes from stdin.
 uint64_t read_le(int n) {
   uint8_t b[8];
@@ -284,26 +312,24 @@ int main(int argc, char** argv) {
   emit_port('B', 0);
   emit_pump(0);
   app::init(mcusr);
-  if (after_reset) {
-    flush_tx();
-    put8('D');
-    put_le(s.cycle, 8);
-  }
+  if (after_reset) put_done();
   flush_out();
 
   for (;;) {
     uint8_t op;
     read_exact(&op, 1);
     switch (op) {
-      case 'A': advance(read_le(4)); break;
+      case 'A':
+        run_cycles(read_le(4));
+        put_done();
+        break;
       case 'V': {
         uint8_t idx = (uint8_t)read_le(1);
-        uint32_t units = (uint32_t)read_le(4);
-        if (idx == LS_VREF_INDEX) vref_units = units;
-        else if (idx < 16) adc_units[idx] = (uint16_t)(units > 65535 ? 65535 : units);
-        update_adc();
+        set_analog(idx, (uint32_t)read_le(4));
         continue;
       }
+      case 'K': pl_load(read_exact); continue;
+      case 'L': run_batch(); break;
       case 'U': {
         uint16_t n = (uint16_t)read_le(2);
         std::vector<uint8_t> buf(n);

@@ -109,7 +109,7 @@ def run() -> list[Figure]:
     """
     from ..emulator.backends import simavr_available
     figs: list[Figure] = []
-    native = _loaded_run("native", 30.0, 5000.0)
+    native = _loaded_run("native", 30.0, 1000.0)
     if simavr_available():
         # the ceiling is measured just before and just after the lockstep run and averaged: on a shared machine
         # simavr's speed per CPU s drifts with the load, and the ratio should compare like with like
@@ -145,7 +145,7 @@ def run() -> list[Figure]:
     figs += [
         Figure("emulation speed, native backend, one core", round(native["one_core"], 2), "x real time", ">= 50",
                native["one_core"] >= 50,
-               note=f"core on the host, 5 ms lockstep steps; per emulated s: harness {native['harness_ms']:.0f} ms, "
+               note=f"core on the host, 1 ms lockstep steps; per emulated s: harness {native['harness_ms']:.0f} ms, "
                     f"driver + plant + client {native['python_ms']:.0f} ms (driver thread {native['driver_ms']:.0f}); "
                     f"wall {native['speed']:.2f}x"),
         Figure("emulation speed, native backend, without the client", round(native["emulation_core"], 2),

@@ -5,13 +5,19 @@ import math
 import time
 from dataclasses import dataclass
 
-from ..plant import Plant
+import numpy as np
+
+from ..plant import Plant, ckernel, layout as L
 from .lockstep import F_CPU, Harness, Step
 from .pty_port import PtyPort
 
 EXTRF = 0x02        # MCUSR bit of an external (RESET pin) reset: what the Mega's DTR auto-reset produces
-SUPPLY_ADC = 4      # A4: optional supply-pressure sensor
+SUPPLY_ADC = 4      # A4: optional supply-pressure sensor (also in harness/plant_loop.c)
 ADC_REFERENCE = 5.0  # V, the Mega's AVCC: its own regulated 5 V, not the sensors' supply rail
+BATCH_S = 0.05       # s of emulated time per harness batch when unpaced
+PACED_BATCH_S = 0.004  # ... when paced: about the USB bridge's 4.1 ms packet timer, so the host sees the same grain
+HOST_ACTIVE_S = 0.05   # single steps for this long (wall clock) after the host last sent bytes: replies come a step
+                       # later, and a host's wall-clock timers (heartbeats) see the emulation at single-step speed
 
 
 @dataclass
@@ -49,10 +55,12 @@ class LockstepDriver:
         # other plant object (a wrapper that watches every step) gets step() for every segment
         self._hold = plant.hold_bits if isinstance(plant, Plant) else None
         self._held = False                       # the plant moved since self.output was read
+        self._kernel_in_harness = False          # the harness has loaded the plant kernel (batches)
         self.pump = 0.0
         self.led = False
         self.link_lost = False
         self.last_host_cycle = 0                 # cycle at which host bytes were last handed to the MCU
+        self._host_wall = -math.inf              # time.monotonic() of that moment
         self.counters = DriverCounters()
         self.output = None
         self.history: list | None = None         # when a list, (cycle, kind, value) edges are appended
@@ -131,6 +139,7 @@ class LockstepDriver:
             else:
                 self.counters.host_bytes_in += len(data)
                 self.last_host_cycle = self.harness.cycle
+                self._host_wall = time.monotonic()
                 self.harness.uart_in(data)
 
     def reset(self, mcusr: int = EXTRF) -> None:
@@ -138,6 +147,7 @@ class LockstepDriver:
         resulting edges.
         """
         start = self.harness.cycle
+        self._kernel_in_harness = False          # the native harness re-executes itself on a reset
         self.consume(self.harness.reset(mcusr), start)
 
     def consume(self, step: Step, start: int) -> None:
@@ -171,6 +181,71 @@ class LockstepDriver:
         if self.trace is not None:
             self.trace.append((self.harness.cycle / F_CPU, self.output.pressure.copy()))
         self.counters.steps += 1
+        self._pace()
+
+    def can_batch(self) -> bool:
+        """True when steps can run as one harness batch: the plant is a Plant that the C kernel alone steps and reads
+        (no effect or fault in Python), and no per-step trace is recorded.
+        """
+        return self._hold is not None and self.trace is None and self.plant.kernel_only()
+
+    def batch_steps(self, until_cycle: float = float("inf")) -> int:
+        """Steps for the next run(): BATCH_S of emulated time (PACED_BATCH_S when paced), one step while the host is
+        talking (it sent bytes within HOST_ACTIVE_S of wall time), and never past until_cycle (a waiter's wake-up).
+        """
+        if time.monotonic() - self._host_wall < HOST_ACTIVE_S:
+            return 1
+        cycle = self.harness.cycle
+        steps = int((PACED_BATCH_S if self.speed else BATCH_S) * F_CPU) // self.step_cycles
+        if until_cycle < math.inf:
+            steps = min(steps, -(-int(until_cycle - cycle) // self.step_cycles))
+        return max(1, steps)
+
+    def run(self, steps: int) -> int:
+        """Runs `steps` lockstep steps, as one harness batch when can_batch() (the plant kernel then runs inside the
+        harness between the MCU's edges: the same arithmetic, the same sensor noise, one pipe round trip), else one
+        ordinary step. Host bytes go in at the start; the MCU's bytes reach the port at the end. Returns the steps
+        taken.
+        """
+        if steps < 2 or not self.can_batch():
+            self.step()
+            return 1
+        self.service_port()
+        plant, harness = self.plant, self.harness
+        if not self._kernel_in_harness:
+            harness.load_plant_kernel(str(ckernel.build()))
+            self._kernel_in_harness = True
+        sens, vcc, v_min, v_max, supply = plant.sense_inputs()
+        arrays = np.concatenate([plant.GP, plant.P.ravel(), plant.T.ravel(), plant.S.ravel(), plant.GS, sens,
+                                 plant.noise(steps).ravel()])
+        state = plant.S.size + plant.GS.size
+        step = harness.run_batch(steps, self.step_cycles, plant.n, self.channels, self.exhaust_pairs, supply,
+                                 self._valve_bits, self._exhaust_bits, min(max(self.pump, 0.0), 1.0),
+                                 (vcc, v_min, v_max), (L.NGP, L.NP, L.TABLE_N, L.NS, L.NGS), arrays.tobytes(),
+                                 8 * state)
+        for _, kind, value in step.edges:
+            self.apply_edge(kind, value)
+        if self.history is not None:
+            self.history.extend(step.edges)
+        block = np.frombuffer(step.plant, dtype=np.float64)
+        plant.S[...] = block[:plant.S.size].reshape(plant.S.shape)
+        plant.GS[...] = block[plant.S.size:state]
+        self.output = plant.output_from(block[state:].copy(), vcc)
+        self._held = False
+        if step.stopped:
+            self.counters.stopped = step.stopped
+        if step.uart:
+            self.counters.mcu_bytes_out += len(step.uart)
+            if self.port is not None:
+                self.port.write(step.uart, step.cycle / F_CPU)
+        if self.port is not None:
+            self.port.flush_due(step.cycle / F_CPU)
+        self.counters.steps += steps
+        self._pace()
+        return steps
+
+    # Sleeps while the emulation is ahead of its pace (speed x real time) by more than 2 ms.
+    def _pace(self) -> None:
         if self.speed:
             ahead = (self.harness.cycle - self._cycle0) / F_CPU / self.speed - (time.monotonic() - self._wall0)
             if ahead > 0.002:

@@ -171,7 +171,8 @@ class Emulator:
         """Number of emulated channels."""
         return self.driver.channels
 
-    # The driver loop: run queued calls between steps, step, wake waiters whose time has come, repeat.
+    # The driver loop: run queued calls between steps, run a batch of steps, wake waiters whose time has come,
+    # repeat.
     def _run(self) -> None:
         commands, driver, harness = self._commands, self.driver, self.harness
         try:
@@ -182,7 +183,7 @@ class Emulator:
                         fut.set_result(fn())
                     except BaseException as exc:  # noqa: BLE001 - handed to the caller
                         fut.set_exception(exc)
-                driver.step()
+                driver.run(driver.batch_steps(self._wake_cycle))
                 if harness.cycle >= self._wake_cycle:
                     self._wake_cycle = math.inf
                     self._wake.set()

@@ -18,6 +18,7 @@ _ANALOG = struct.Struct("<cBI")
 _PORT_EVENT = struct.Struct("<QBB")
 _PUMP_EVENT = struct.Struct("<QH")
 _CYCLE = struct.Struct("<Q")
+_BATCH = struct.Struct("<cIIBBBBBB5H4d")
 _EVENT_SIZE = {0x50: 11, 0x4D: 11, 0x44: 9, 0x43: 2, 0x54: 2}   # bytes an event needs before it can be parsed
 
 
@@ -32,6 +33,7 @@ class Step:
     uart: bytearray = field(default_factory=bytearray)
     cycle: int = 0
     stopped: int = 0                            # CPU_DONE / CPU_CRASHED when the MCU stopped during the step
+    plant: bytes = b""                          # a batch's 'Y' block: plant state and last sensor row (doubles)
 
 
 @dataclass
@@ -65,6 +67,7 @@ class Harness:
         self._in = self.proc.stdin.fileno()
         self._pending = bytearray()                 # commands without a reply, sent with the next one that has
         self._rbuf = bytearray()                    # reply bytes read but not parsed yet
+        self._plant_bytes = 0                       # size of the 'Y' block the pending batch answers with
         self.cycle = 0
 
     # Queues command bytes; they go out in one write with the next command that expects a reply.
@@ -149,8 +152,38 @@ class Harness:
             elif op == 0x43:                     # 'C' u8 state
                 step.stopped = buf[pos + 1]
                 pos += 2
+            elif op == 0x59:                     # 'Y' plant state and sensor row of a batch
+                n = 1 + self._plant_bytes
+                if len(buf) < pos + n:
+                    del buf[:pos]
+                    pos = 0
+                    self._fill(n + 9)
+                step.plant = bytes(buf[pos + 1:pos + n])
+                pos += n
             else:
                 raise HarnessDied(f"emulator harness protocol error: unexpected byte {bytes([op])!r}")
+
+    def load_plant_kernel(self, path: str) -> None:
+        """Loads the plant kernel's shared library (the one softgrip.plant.ckernel built) into the harness, for
+        run_batch.
+        """
+        raw = os.fsencode(path)
+        self._send(b"K" + struct.pack("<H", len(raw)) + raw)
+
+    def run_batch(self, steps: int, step_cycles: int, n: int, channels: int, exhaust_pairs: bool, supply: bool,
+                  valve_bits: int, exhaust_bits: int, pump: float, sense: tuple, sizes: tuple, arrays: bytes,
+                  state_bytes: int) -> Step:
+        """Runs `steps` steps of `step_cycles` cycles with the plant inside the harness ('L' in lockstep.h): after
+        each step the plant kernel moves through the MCU's output edges and its sensors are fed back. `sense` is
+        (vcc, v_min, v_max) V, `sizes` the layout's (NGP, NP, TABLE_N, NS, NGS), `arrays` the doubles GP, P, T, S,
+        GS, sensor parameters and noise rows; the answer's `plant` holds `state_bytes` of S and GS, then the last
+        sensor row.
+        """
+        flags = (1 if exhaust_pairs else 0) | (2 if supply else 0)
+        self._send(_BATCH.pack(b"L", steps, step_cycles, n, channels, flags, valve_bits, exhaust_bits, 0, *sizes,
+                               pump, *sense) + arrays)
+        self._plant_bytes = state_bytes + (3 * n + 2) * 8
+        return self._read_until_done()
 
     def set_analog(self, index: int, volts: float) -> None:
         """Sets analog input `index` (0..15) to volts (V)."""

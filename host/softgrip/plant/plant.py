@@ -272,20 +272,53 @@ class Plant:
         arrays = self._ptr_arrays
         if (self.S is not arrays[3] or self.GS is not arrays[4] or self.GP is not arrays[0]):
             self._cache_pointers()
-        sc, n = self.config.sensor, self.n
-        vcc = sc.vcc * self._vcc_factor
-        supply = bool(sc.supply_sensor)
+        _, vcc, v_min, v_max, supply = self.sense_inputs()
+        n = self.n
         self._rng.standard_normal(out=self._z if supply else self._z[:n])
         row = self._pool_next
         if row >= len(self._pool):
             self._pool = np.empty((_POOL_ROWS, 3 * n + 2))
             self._pool_addr, row = self._pool.ctypes.data, 0
         self._pool_next = row + 1
-        out = self._pool[row]
         gp, _, _, s, gs = self._ptrs
-        self._lib.sg_sense(n, gp, s, gs, self._sens_ptrs[0], vcc, sc.v_min, vcc - sc.v_max_margin, self._sens_ptrs[1],
-                           supply, self._pool_addr + row * (3 * n + 2) * 8)
-        res = PlantOutput(out[:n], out[n:2 * n], out[2 * n:3 * n], float(out[3 * n + 1]), float(out[3 * n]), float(vcc),
+        self._lib.sg_sense(n, gp, s, gs, self._sens_ptrs[0], vcc, v_min, v_max, self._sens_ptrs[1], supply,
+                           self._pool_addr + row * (3 * n + 2) * 8)
+        return self.output_from(self._pool[row], vcc)
+
+    def sense_inputs(self) -> tuple:
+        """What the kernel's sensor model (sg_sense) takes besides the state: per-channel offset, gain and noise (3n,
+        V/V, V/(V Pa), V), the sensor supply vcc, the output clip limits v_min and v_max (V), and whether a supply
+        sensor is fitted.
+        """
+        sc = self.config.sensor
+        vcc = sc.vcc * self._vcc_factor
+        return self._sens, vcc, sc.v_min, vcc - sc.v_max_margin, bool(sc.supply_sensor)
+
+    def noise(self, reads: int) -> np.ndarray:
+        """The standard normals the next `reads` calls of read() would draw, one row each, in the same order from the
+        same generator (rows of n + 1: the last column is the supply sensor's, zero when none is fitted).
+        """
+        z = np.zeros((reads, self.n + 1))
+        if self.sense_inputs()[4]:
+            self._rng.standard_normal(out=z)
+        else:
+            z[:, :self.n] = self._rng.standard_normal((reads, self.n))
+        return z
+
+    def kernel_only(self) -> bool:
+        """True when the C kernel alone makes every step and every reading: no effect or fault alters the commands,
+        watches the steps or changes the outputs (what lets another process run the kernel on this plant's arrays).
+        """
+        if self._effects_key != self._effects_now():
+            self._index_effects()
+        return self._lib is not None and not (self._commanders or self._observers or self._outputters)
+
+    def output_from(self, row: np.ndarray, vcc: float) -> PlantOutput:
+        """The PlantOutput of one sg_sense row (3n + 2: sensor volts, pressures, angles, supply pressure, supply
+        volts) at sensor supply vcc (V), now, after the outputting effects.
+        """
+        n = self.n
+        res = PlantOutput(row[:n], row[n:2 * n], row[2 * n:3 * n], float(row[3 * n + 1]), float(row[3 * n]), float(vcc),
                           self.time)
         for e in self._outputters:
             res = e.output(self, res)

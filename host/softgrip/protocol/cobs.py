@@ -37,9 +37,23 @@ def decode(data: bytes) -> bytes:
     """Decodes one COBS block sequence (without the delimiter); raises CobsError when malformed."""
     if 0 in data:
         raise CobsError("zero byte inside a COBS frame")
+    n = len(data)
+    # without a full block (code 0xFF) every code byte but the first stands for a zero: zero the codes in place
+    buf = bytearray(data)
+    i = 0
+    while i < n:
+        code = buf[i]
+        if code == 0xFF:
+            break
+        buf[i] = 0
+        i += code
+    else:
+        if i > n:
+            raise CobsError("COBS block runs past the end of the frame")
+        del buf[0]
+        return bytes(buf)
     out = bytearray()
     i = 0
-    n = len(data)
     while i < n:
         code = data[i]
         j = i + code

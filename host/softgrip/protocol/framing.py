@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from binascii import crc_hqx
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from . import cobs
 from .generated import MAX_PAYLOAD
@@ -17,9 +17,8 @@ def crc16(data: bytes) -> int:
     return crc_hqx(data, 0xFFFF)
 
 
-@dataclass(frozen=True, slots=True)
-class Frame:
-    """One verified frame: sequence number, message id and payload bytes."""
+class Frame(NamedTuple):
+    """One verified frame: sequence number, message id and payload bytes (a tuple: cheap to make at 500 a second)."""
     seq: int
     msg_id: int
     payload: bytes

@@ -31,6 +31,7 @@
 #include "avr_uart.h"
 
 #include "lockstep.h"
+#include "plant_loop.h"
 
 /* Register addresses and the pin map come from the firmware's own headers: avr-libc's ATmega2560 register file
  * with its SFR macros turned into data-space addresses (included after simavr's headers, whose identifiers its
@@ -157,6 +158,15 @@ static int pump_duty(const uint8_t *d) {
 	return (d[PORT_OF(SG_PUMP_DDR)] & (1 << SG_PUMP_BIT)) ? 65535 : 0;
 }
 
+// Emits an output edge: 'P' (port letter, level) or 'M' (pump duty); a running batch's plant takes it too.
+static void emit_edge(char op, char kind, uint32_t value) {
+	uint64_t t = now();
+	flush_tx(); put8((uint8_t)op); put_le(t, 8);
+	if (op == 'P') { put8((uint8_t)kind); put8((uint8_t)value); }
+	else put_le(value, 2);
+	if (pl_running) pl_edge(t, kind, value);
+}
+
 // Samples valves, exhaust, LED, pump and the tick marker after an instruction; emits changes.
 static void sample_outputs(void) {
 	const uint8_t *d = avr->data;
@@ -174,12 +184,12 @@ static void sample_outputs(void) {
 		}
 		in_tick = mark;
 	}
-	if (a != last_a) { flush_tx(); put8('P'); put_le(now(), 8); put8('A'); put8((uint8_t)a); last_a = a; }
-	if (c != last_c) { flush_tx(); put8('P'); put_le(now(), 8); put8('C'); put8((uint8_t)c); last_c = c; }
-	if (led != last_led) { flush_tx(); put8('P'); put_le(now(), 8); put8('B'); put8((uint8_t)(led << 7)); last_led = led; }
+	if (a != last_a) { emit_edge('P', 'A', (uint32_t)a); last_a = a; }
+	if (c != last_c) { emit_edge('P', 'C', (uint32_t)c); last_c = c; }
+	if (led != last_led) { emit_edge('P', 'B', (uint32_t)led << 7); last_led = led; }
 	if (d[TCCR2A] | d[PORT_OF(SG_PUMP_DDR)] | last_pump) {  /* cheap pre-check: nothing to do while all of it is zero */
 		int p = pump_duty(d);
-		if (p != last_pump) { flush_tx(); put8('M'); put_le(now(), 8); put_le((uint64_t)p, 2); last_pump = p; }
+		if (p != last_pump) { emit_edge('M', 'M', (uint32_t)p); last_pump = p; }
 	}
 }
 
@@ -254,7 +264,7 @@ static avr_cycle_count_t advance_end(avr_t *a, avr_cycle_count_t when, void *par
 }
 
 // Runs the MCU for n cycles (time passes without execution once it has stopped).
-static void advance(uint32_t n) {
+static void run_cycles(uint32_t n) {
 	uint64_t target = now() + n;
 	if (!stopped) avr_cycle_timer_register(avr, n, advance_end, NULL);
 	while (now() < target) {
@@ -266,6 +276,11 @@ static void advance(uint32_t n) {
 			flush_tx(); put8('C'); put8((uint8_t)st);
 		}
 	}
+}
+
+// The 'A' command: n cycles, then 'D'.
+static void advance(uint32_t n) {
+	run_cycles(n);
 	flush_tx(); put8('D'); put_le(now(), 8);
 }
 
@@ -336,6 +351,17 @@ static void set_analog(uint8_t index, uint32_t units) {
 	if (index >= 8) return;   /* simavr 1.6 keeps only ADC0..ADC7 on the 2560 */
 	analog_units[index] = units;
 	feed_analog(index);
+}
+
+// The 'L' command: a batch of steps with the plant inside the harness (plant_loop.h), then 'Y' and 'D'.
+static void run_batch(void) {
+	uint32_t step_cycles;
+	uint32_t steps = pl_begin(read_exact, now(), &step_cycles);
+	for (uint32_t i = 0; i < steps; i++) {
+		run_cycles(step_cycles);
+		pl_end_step(now(), i, set_analog);
+	}
+	flush_tx(); pl_finish(put); put8('D'); put_le(now(), 8);
 }
 
 // Loads the Mega's stk500v2 bootloader (and optionally an application) and boots into the bootloader.
@@ -431,6 +457,8 @@ int main(int argc, char **argv) {
 		}
 		case 'E': estop_level = (uint8_t)read_le(1) ? 1 : 0; apply_inputs(); continue;
 		case 'X': reset_mcu((uint8_t)read_le(1)); break;
+		case 'K': pl_load(read_exact); continue;
+		case 'L': run_batch(); break;
 		case 'S': send_stats(); break;
 		case 'W': {
 			uint16_t addr = (uint16_t)read_le(2), n = (uint16_t)read_le(2);

@@ -1,0 +1,79 @@
+"""The batched lockstep (the plant kernel inside the harness, 'L' in lockstep.h) against the step-by-step driver:
+the same firmware, plant and seed give bit-identical plant states, sensor readings, output edges and UART traffic."""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hil import require_backend
+
+from softgrip import protocol as P
+from softgrip.emulator import rigs
+from softgrip.emulator.backends import harness_command
+from softgrip.emulator.driver import LockstepDriver
+from softgrip.emulator.lockstep import Harness
+from softgrip.plant import Plant, PlantConfig
+
+COMMANDS = [("CLEAR_FAULTS", {}), ("SET_PRESSURE", {"channel": P.CHANNEL_ALL, "pressure": 30000}),
+            ("SET_TELEMETRY", {"rate": 500})]
+
+
+# Runs 0.1 s step by step (boot), sends the commands, then `steps` more steps in batches of `batch` (1: one
+# ordinary step at a time); returns what the run produced.
+def _run(backend: str, cfg: PlantConfig, batch: int, steps: int = 600) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        h = Harness(harness_command(backend, eeprom_file=Path(tmp) / "eeprom.bin"))
+        try:
+            plant = Plant(cfg)
+            driver = LockstepDriver(h, plant, plant.n, None, step_us=1000.0, speed=None,
+                                    exhaust_pairs=cfg.valve.kind == "2/2")
+            for _ in range(100):
+                driver.step()
+            for seq, (name, values) in enumerate(COMMANDS, 1):
+                h.uart_in(P.encode_frame(seq, P.MESSAGES[name].id, P.encode_payload(name, **values)))
+            driver.history = []
+            done = 0
+            while done < steps:
+                done += driver.run(min(batch, steps - done)) if batch > 1 else (driver.step() or 1)
+            return {"S": plant.S.copy(), "GS": plant.GS.copy(), "volts": driver.output.sensor_volts.copy(),
+                    "supply": driver.output.supply_volts, "edges": list(driver.history),
+                    "bytes": driver.counters.mcu_bytes_out, "cycle": h.cycle, "steps": driver.counters.steps,
+                    "batched": driver.can_batch()}
+        finally:
+            h.close()
+
+
+@pytest.mark.parametrize("backend", ["native", "avr"])
+@pytest.mark.parametrize("rig", [None, "hold-pair"])
+def test_batches_match_single_steps(backend, rig):
+    require_backend(backend)
+    cfg = rigs.plant_config(rig) if rig else PlantConfig()
+    one, many = _run(backend, cfg, 1), _run(backend, cfg, 37)
+    assert many["batched"]
+    assert one["bytes"] > 5000, "telemetry flowed"           # 0.6 s at 500 frames/s
+    assert len(one["edges"]) > 10, "the valves switched"
+    assert one["cycle"] == many["cycle"] and one["steps"] == many["steps"]
+    assert one["edges"] == many["edges"]
+    assert one["bytes"] == many["bytes"]
+    np.testing.assert_array_equal(one["S"], many["S"])
+    np.testing.assert_array_equal(one["GS"], many["GS"])
+    np.testing.assert_array_equal(one["volts"], many["volts"])
+    np.testing.assert_equal(one["supply"], many["supply"])
+
+
+def test_a_plant_effect_in_python_runs_step_by_step():
+    require_backend("native")
+    cfg = PlantConfig()
+    with tempfile.TemporaryDirectory() as tmp:
+        h = Harness(harness_command("native", eeprom_file=Path(tmp) / "eeprom.bin"))
+        try:
+            plant = Plant(cfg)
+            plant.inject_fault("leak", channel=1, conductance=1e-9)
+            driver = LockstepDriver(h, plant, plant.n, None, step_us=1000.0, speed=None)
+            assert not driver.can_batch()
+            assert driver.run(10) == 1
+        finally:
+            h.close()

@@ -13,8 +13,6 @@ static_assert(SG_UART_RX_SIZE >= 2 && SG_UART_RX_SIZE <= 256, "rx ring: 2..256 b
 static_assert(SG_UART_TX_SIZE >= 2 && SG_UART_TX_SIZE <= 256, "tx ring: 2..256 bytes");
 // Ring index after i (any ring size: a compare instead of a mask).
 static inline uint8_t next_rx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_RX_SIZE ? 0 : i + 1); }
-// Transmit-ring index after i (as next_rx).
-static inline uint8_t next_tx(uint8_t i) { return (uint8_t)(i + 1 == SG_UART_TX_SIZE ? 0 : i + 1); }
 static constexpr uint16_t UBRR_VALUE = (uint16_t)(F_CPU / (8UL * SG_BAUD) - 1UL);
 
 static uint8_t rx_buf[SG_UART_RX_SIZE];
@@ -134,13 +132,23 @@ uint16_t uart_tx_free() {
   return (uint16_t)(SG_UART_TX_SIZE - 1 - used);
 }
 
+// Copies n bytes (n may be 0): a counted loop with pointers, ~10 cycles a byte.
+static inline void copy(uint8_t* d, const uint8_t* s, uint8_t n) {
+  for (; n; --n) *d++ = *s++;
+}
+
 // Queues n bytes whole, or nothing.
 bool uart_write(const uint8_t* data, uint8_t n) {
   if (uart_tx_free() < n) return false;
   uint8_t h = tx_head;  // only this function moves tx_head
-  for (uint8_t i = 0; i < n; ++i) {
-    tx_buf[h] = data[i];
-    h = next_tx(h);
+  uint8_t room = (uint8_t)(SG_UART_TX_SIZE - h);  // slots up to the ring's end
+  if (n < room) {
+    copy(tx_buf + h, data, n);
+    h = (uint8_t)(h + n);
+  } else {  // the run wraps (or ends exactly at the ring's end)
+    copy(tx_buf + h, data, room);
+    copy(tx_buf, data + room, (uint8_t)(n - room));
+    h = (uint8_t)(n - room);
   }
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     tx_head = h;

@@ -4,25 +4,9 @@ namespace cobs {
 
 // Encodes n bytes of in into out; returns the encoded length.
 uint8_t encode(const uint8_t* in, uint8_t n, uint8_t* out) {
-  uint8_t code_at = 0;
-  uint8_t w = 1;
-  uint8_t code = 1;
-  for (uint8_t r = 0; r < n; ++r) {
-    if (in[r] == 0) {
-      out[code_at] = code;
-      code_at = w++;
-      code = 1;
-    } else {
-      out[w++] = in[r];
-      if (++code == 0xFF) {
-        out[code_at] = code;
-        code_at = w++;
-        code = 1;
-      }
-    }
-  }
-  out[code_at] = code;
-  return w;
+  Encoder e(out);
+  for (uint8_t r = 0; r < n; ++r) e.put(in[r]);
+  return e.finish();
 }
 
 // Decodes n encoded bytes into out (in-place allowed); returns the length or -1 when malformed.

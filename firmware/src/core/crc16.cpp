@@ -1,17 +1,20 @@
 #include "crc16.h"
 
+#include "generated/protocol.h"  // SG_FLASH
+
 namespace crc16 {
 
-// Folds one byte into a running CRC: the eight shift-and-xor steps of poly 0x1021 folded into one, no table
-// (x = the feedback byte, x ^ x >> 4 with its taps; crc << 8 ^ x << 12 ^ x << 5 ^ x written byte by byte, so
-// the AVR needs no 16-bit shift loop: ~20 cycles a byte instead of ~100 bit by bit).
-uint16_t update(uint16_t crc, uint8_t byte) {
-  uint8_t x = (uint8_t)((crc >> 8) ^ byte);
-  x ^= (uint8_t)(x >> 4);
-  uint8_t hi = (uint8_t)((uint8_t)crc ^ (uint8_t)(x << 4) ^ (uint8_t)(x >> 3));
-  uint8_t lo = (uint8_t)((uint8_t)(x << 5) ^ x);
-  return (uint16_t)((uint16_t)hi << 8 | lo);
-}
+// 4, 16, 64 and 256 consecutive table entries from i, high or low byte (F = hi or lo).
+#define SG_CRC_4(F, i) F(i), F(i + 1), F(i + 2), F(i + 3)
+#define SG_CRC_16(F, i) SG_CRC_4(F, i), SG_CRC_4(F, i + 4), SG_CRC_4(F, i + 8), SG_CRC_4(F, i + 12)
+#define SG_CRC_64(F, i) SG_CRC_16(F, i), SG_CRC_16(F, i + 16), SG_CRC_16(F, i + 32), SG_CRC_16(F, i + 48)
+#define SG_CRC_256(F) SG_CRC_64(F, 0), SG_CRC_64(F, 64), SG_CRC_64(F, 128), SG_CRC_64(F, 192)
+#define SG_CRC_HI(i) (uint8_t)(entry((uint8_t)(i)) >> 8)
+#define SG_CRC_LO(i) (uint8_t)entry((uint8_t)(i))
+
+extern const uint8_t TABLE_HI[256] SG_FLASH = {SG_CRC_256(SG_CRC_HI)};
+extern const uint8_t TABLE_LO[256] SG_FLASH = {SG_CRC_256(SG_CRC_LO)};
+static_assert(entry(1) == POLY && entry(0x80) == 0x9188, "entry(i): the register i << 8 after eight bit steps");
 
 // CRC of n bytes, continuing from crc.
 uint16_t compute(const uint8_t* data, uint16_t n, uint16_t crc) {

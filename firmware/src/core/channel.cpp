@@ -40,7 +40,9 @@ void reset_all() {
     s.exhaust.reset();
     s.mode = Mode::VENT;
     s.flags = VENTED;
-    s.update = mode_of(Mode::VENT).update;
+    const ModeOps vent = mode_of(Mode::VENT);
+    s.update = vent.update;
+    s.setpoint_q8 = vent.setpoint_q8;
     s.pid.flags = pairs ? pid::BIDIRECTIONAL : 0;
     s.ch = c;
   }
@@ -97,6 +99,7 @@ void set_mode(uint8_t ch, uint8_t m) {
     s.mode = m;
     s.flags = (uint8_t)((s.flags & ~DRIVE_FLAGS) | d.flags);
     s.update = d.update;
+    s.setpoint_q8 = d.setpoint_q8;
     d.enter(s);
   }
   d.configure(s);
@@ -156,7 +159,7 @@ int32_t sp_q8(const State& s) { return sensors::pa_q8(s.ch, round_count(s.sp)); 
 float setpoint(uint8_t ch) { return (float)setpoint_q8(ch) * (1.0f / 256.0f); }
 
 // Active setpoint in Pa Q8.
-int32_t setpoint_q8(uint8_t ch) { return mode_of(st[ch].mode).setpoint_q8(st[ch]); }
+int32_t setpoint_q8(uint8_t ch) { return st[ch].setpoint_q8(st[ch]); }
 
 // Supply-valve duty demanded.
 uint16_t duty(uint8_t ch) { return (st[ch].flags & VENTED) || st[ch].pid.out <= 0 ? 0 : (uint16_t)st[ch].pid.out; }

@@ -46,6 +46,7 @@ struct State {
   } m;                  // the running mode's own state
   int32_t target_pa;    // the commanded setpoint in Pa, after the clip: what is reported
   uint8_t ch;           // this channel's number
+  int32_t (*setpoint_q8)(const State& s);  // the mode's reported setpoint (its descriptor's, cached: telemetry)
 };
 
 // The state of channel ch.

@@ -2,6 +2,7 @@
 
 #include "generated/protocol.h"
 #include "sensor_filter.h"
+#include "mul16.h"
 #include "platform.h"
 #include "settings.h"
 
@@ -149,9 +150,10 @@ int32_t pa_q8(uint8_t s, uint16_t c) {
   if (mag > 0xFFFF) {
     p = (uint32_t)PA_Q8_MAX;  // beyond any sensor's range: saturate (only with extreme calibration)
   } else {
-    p = (uint32_t)(uint16_t)mag * t.gm;
+    p = mul16::uu((uint16_t)mag, t.gm);
     int8_t sh = t.gs;
-    for (; sh > 0 && p; --sh) p >>= 1;
+    for (; sh >= 8; sh = (int8_t)(sh - 8)) p >>= 8;  // whole bytes first: the AVR shifts 32 bits a bit at a time
+    for (; sh > 0; --sh) p >>= 1;
     for (; sh < 0 && p <= (uint32_t)PA_Q8_MAX; ++sh) p <<= 1;
     if (p > (uint32_t)PA_Q8_MAX) p = (uint32_t)PA_Q8_MAX;
   }

@@ -51,10 +51,17 @@ void tick() {
 // Payload length of a telemetry frame.
 uint8_t payload_size() { return (uint8_t)(TELEMETRY_LEN + cfg::CHANNELS * TELEMETRY_CHANNEL_LEN); }
 
-// Pa Q8 as the wire's i16 at 32 Pa per LSB, rounded and saturated (integer: telemetry runs up to 1 kHz).
-static int16_t pa32(int32_t q8) {
-  int32_t q = (q8 + 4096) >> 13;
-  return (int16_t)(q > 32767 ? 32767 : q < -32768 ? -32768 : q);
+// Pa Q8 as the wire's i16 at 32 Pa per LSB, rounded and saturated: (q8 + 4096) >> 13 in [-32768, 32767], put
+// together from the sum's bytes (the top one for the range; bits 13..28 as 8-bit shifts by 3 and 5) because the
+// AVR shifts a 32-bit value one bit at a time.
+__attribute__((always_inline)) static inline int16_t pa32(int32_t q8) {
+  uint32_t t = (uint32_t)(q8 + 4096);
+  uint8_t b1 = (uint8_t)(t >> 8), b2 = (uint8_t)(t >> 16), b3 = (uint8_t)(t >> 24);
+  if ((int8_t)b3 >= 0x10) return 32767;   // t >= 2^28: the quotient >= 32768
+  if ((int8_t)b3 < -0x10) return -32768;  // t < -2^28: the quotient < -32768
+  uint8_t lo = (uint8_t)((uint8_t)(b2 << 3) | (uint8_t)(b1 >> 5));
+  uint8_t hi = (uint8_t)((uint8_t)(b3 << 3) | (uint8_t)(b2 >> 5));
+  return (int16_t)((uint16_t)hi << 8 | lo);
 }
 
 // Builds the telemetry payload.

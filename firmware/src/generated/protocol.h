@@ -80,13 +80,14 @@ constexpr uint8_t WATCHDOG = 3;
 constexpr uint8_t JTAG = 4;
 }
 
-// Little-endian field access (portable, alignment-free).
-inline void put_u8(uint8_t*& p, uint8_t v) { *p++ = v; }
-inline void put_u16(uint8_t*& p, uint16_t v) { *p++ = (uint8_t)v; *p++ = (uint8_t)(v >> 8); }
-inline void put_u32(uint8_t*& p, uint32_t v) { put_u16(p, (uint16_t)v); put_u16(p, (uint16_t)(v >> 16)); }
-inline void put_i16(uint8_t*& p, int16_t v) { put_u16(p, (uint16_t)v); }
-inline void put_i32(uint8_t*& p, int32_t v) { put_u32(p, (uint32_t)v); }
-inline void put_f32(uint8_t*& p, float v) { uint32_t u; memcpy(&u, &v, 4); put_u32(p, u); }
+// Little-endian field access (portable, alignment-free; the writers always inline: the telemetry encoder calls
+// them once per field, ~25 times a frame).
+__attribute__((always_inline)) inline void put_u8(uint8_t*& p, uint8_t v) { *p++ = v; }
+__attribute__((always_inline)) inline void put_u16(uint8_t*& p, uint16_t v) { *p++ = (uint8_t)v; *p++ = (uint8_t)(v >> 8); }
+__attribute__((always_inline)) inline void put_u32(uint8_t*& p, uint32_t v) { put_u16(p, (uint16_t)v); put_u16(p, (uint16_t)(v >> 16)); }
+__attribute__((always_inline)) inline void put_i16(uint8_t*& p, int16_t v) { put_u16(p, (uint16_t)v); }
+__attribute__((always_inline)) inline void put_i32(uint8_t*& p, int32_t v) { put_u32(p, (uint32_t)v); }
+__attribute__((always_inline)) inline void put_f32(uint8_t*& p, float v) { uint32_t u; memcpy(&u, &v, 4); put_u32(p, u); }
 inline uint8_t get_u8(const uint8_t*& p) { return *p++; }
 inline uint16_t get_u16(const uint8_t*& p) { uint16_t v = (uint16_t)(p[0] | ((uint16_t)p[1] << 8)); p += 2; return v; }
 inline uint32_t get_u32(const uint8_t*& p) { uint32_t lo = get_u16(p); uint32_t hi = get_u16(p); return lo | (hi << 16); }

@@ -77,3 +77,33 @@ def test_a_plant_effect_in_python_runs_step_by_step():
             assert driver.run(10) == 1
         finally:
             h.close()
+
+
+def test_batch_length_follows_pacing_waiters_and_host_traffic():
+    import os
+    from softgrip.emulator.pty_port import PtyPort
+    require_backend("native")
+    with tempfile.TemporaryDirectory() as tmp:
+        h = Harness(harness_command("native", eeprom_file=Path(tmp) / "eeprom.bin"))
+        port = PtyPort()
+        try:
+            driver = LockstepDriver(h, Plant(PlantConfig()), 4, port, step_us=1000.0, speed=None)
+            assert driver.batch_steps() == 50                       # 50 ms unpaced
+            assert driver.batch_steps(until_cycle=h.cycle + 3 * 16000 + 1) == 4   # never past a waiter
+            driver.speed = 1.0
+            assert driver.batch_steps() == 4                        # 4 ms paced
+            fd = os.open(port.path, os.O_RDWR | os.O_NOCTTY)
+            try:
+                driver.step()                                        # sees the open (and flushes stale bytes)
+                os.write(fd, b"\x01\x02\x00")
+                for _ in range(20):
+                    driver.step()
+                    if driver.counters.host_bytes_in:
+                        break
+                assert driver.counters.host_bytes_in == 3
+                assert driver.batch_steps() == 1                    # the host is talking: single steps
+            finally:
+                os.close(fd)
+        finally:
+            h.close()
+            port.close()

@@ -41,5 +41,10 @@ def _fe_calibration() -> list[Figure]:
                    note=f"median/max per held-out sweep: {folds}"),
             Figure("reduced vs FE, leave-one-parameter-out (worst)", round(c["lopo_worst_deg"], 1), "deg", "<= 15",
                    c["lopo_worst_deg"] <= 15),
+            Figure("reduced vs FE on dataset designs left out of the fit (median)", round(c["unseen_median_abs_deg"], 1),
+                   "deg", "<= 5", c["unseen_median_abs_deg"] <= 5,
+                   note=f"max {c['unseen_max_abs_deg']:.1f} deg (target <= 15) over {c['unseen_points']} FE points of "
+                        f"{c['unseen_designs']} Sobol designs, each predicted by a fit without it, up to contact or the "
+                        "pressure maximum"),
             Figure("FE-calibrated reduced model speed", round(c["designs_per_s"]), "designs/s", ">= 1000",
                    c["designs_per_s"] >= 1000)]

@@ -40,7 +40,11 @@ def fe_points(table: dict | None = None, dataset=DATASET) -> list[tuple]:
             g = FingerGeometry(**d["geometry"])
             res = d["result"]
             stop = res["contact_pressure"] or float("inf")
+            top = 0.0
             for p, a in zip(res["pressure"], res["angle_deg"]):
+                if p <= top:
+                    break                # past the pressure's maximum: the volume-controlled branch
+                top = p
                 if MIN_PRESSURE <= p <= stop:
                     pts.append((f"sobol{i}", g, p, k * a))
     return pts
@@ -69,7 +73,9 @@ def fit(points, law=None, start: Calibration = DEFAULT_CALIBRATION) -> Calibrati
 
 
 def calibrate(table: dict | None = None, law=None) -> dict:
-    """Calibration, leave-one-parameter-out CV (errors in deg) and speed: a dict of figures."""
+    """Calibration, leave-one-parameter-out CV, the error on each dataset design left out of the fit (errors in deg)
+    and speed: a dict of figures.
+    """
     law = law or paper_silicone()
     pts = fe_points(table)
     cal = fit(pts, law)
@@ -84,10 +90,18 @@ def calibrate(table: dict | None = None, law=None) -> dict:
         e = _predict(test, c, law) - np.array([q[3] for q in test])
         folds[label] = {"median_abs_deg": float(np.median(abs(e))), "max_abs_deg": float(np.max(abs(e))), "points": len(test)}
     held = np.concatenate([[f["max_abs_deg"]] for f in folds.values()]) if folds else np.array([np.nan])
+    unseen = []                          # errors on each dataset design, predicted by a fit without it
+    for label in sorted({q[0] for q in pts if q[0].startswith("sobol")}):
+        c = fit([q for q in pts if q[0] != label], law, cal)
+        test = [q for q in pts if q[0] == label]
+        unseen += list(_predict(test, c, law) - np.array([q[3] for q in test]))
     designs = [q[1] for q in pts] * max(1, 2000 // max(len(pts), 1))
     t0 = time.perf_counter()
     bending_angle(geometry_arrays(designs), 70e3, law, cal)
     rate = len(designs) / (time.perf_counter() - t0)
     return {"calibration": {f: getattr(cal, f) for f in FACTORS}, "points": len(pts),
             "fit_median_abs_deg": float(np.median(abs(err_all))), "fit_max_abs_deg": float(np.max(abs(err_all))),
-            "lopo": folds, "lopo_worst_deg": float(np.max(held)), "designs_per_s": rate}
+            "lopo": folds, "lopo_worst_deg": float(np.max(held)), "designs_per_s": rate,
+            "unseen_designs": len({q[0] for q in pts if q[0].startswith("sobol")}), "unseen_points": len(unseen),
+            "unseen_median_abs_deg": float(np.median(np.abs(unseen))) if unseen else float("nan"),
+            "unseen_max_abs_deg": float(np.max(np.abs(unseen))) if unseen else float("nan")}

@@ -1,8 +1,10 @@
 """FE dataset over the whole design space for calibrating the reduced-order finger: a scrambled Sobol set of
 designs spanning every parameter's range (b 6-14 mm, sidewall 1-4 mm so W = b + 2 d spans 8-22 mm, a 2-4 mm,
-H 6-10 mm, n 6-15, x 9-13 mm, about the initial design), each run by the FE from 0 to 0.5 MPa or to its first
-self-contact. `python -m softgrip.design.fea_dataset --count 16 --out FILE` (re)generates it; results are
-cached per design, so an interrupted generation resumes."""
+H 6-10 mm, n 6-15, x 9-13 mm, about the initial design), each run by the FE from 0 to 0.5 MPa, to its first
+self-contact or past the maximum of its pressure (the ballooning limit point: a pressure-controlled finger cannot
+go beyond it; the path past it is followed for VOLUME_STEPS volume-controlled steps, enough to find the maximum).
+`python -m softgrip.design.fea_dataset --count 16 --out FILE` (re)generates it; results are cached per design, so
+an interrupted generation resumes."""
 from __future__ import annotations
 
 import argparse
@@ -20,6 +22,7 @@ from .fea import COARSE_H, run_designs
 
 RANGES = {"b": (6.0, 14.0), "d": (1.0, 4.0), "a": (2.0, 4.0), "H": (6.0, 10.0), "n": (6, 15), "x": (9.0, 13.0)}
 PRESSURE = 0.5e6
+VOLUME_STEPS = 8
 SEED = 2026
 DATASET = Path(__file__).resolve().parent / "data" / "fea_dataset.json"
 
@@ -43,7 +46,8 @@ def generate(count: int, out: Path = DATASET, h: float = COARSE_H, workers=None,
     designs = sobol_designs(count)
     t0 = time.perf_counter()
     failures = []
-    results = run_designs(designs, PRESSURE, h=h, options={"blocked": False, "stop_at_contact": True},
+    results = run_designs(designs, PRESSURE, h=h,
+                          options={"blocked": False, "stop_at_contact": True, "max_volume_steps": VOLUME_STEPS},
                           workers=workers, scheduler=scheduler, skip_failed=True, failures=failures,
                           progress=lambda d, n, r: print(f"  {d}/{n} designs, {time.perf_counter() - t0:.0f} s",
                                                          file=sys.stderr, flush=True))

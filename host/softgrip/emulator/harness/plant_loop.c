@@ -37,7 +37,8 @@ static void fail(const char *what, const char *detail) {
 	exit(2);
 }
 
-int pl_load(pl_read_fn rd) {
+// Loads the plant kernel's shared library ('K').
+void pl_load(pl_read_fn rd) {
 	uint8_t len[2];
 	char path[4097];
 	rd(len, 2);
@@ -50,7 +51,6 @@ int pl_load(pl_read_fn rd) {
 	k_step = (step_bits_fn)dlsym(lib, "sg_step_bits");
 	k_sense = (sense_fn)dlsym(lib, "sg_sense");
 	if (!k_step || !k_sense) fail("the plant kernel lacks sg_step_bits/sg_sense", path);
-	return 0;
 }
 
 // Reads a little-endian integer of `bytes` bytes.
@@ -62,6 +62,7 @@ static uint32_t rd_le(pl_read_fn rd, int bytes) {
 	return v;
 }
 
+// Reads a batch's arguments ('L') into one allocation and starts it at `cycle`.
 uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles) {
 	uint32_t steps = rd_le(rd, 4);
 	*step_cycles = rd_le(rd, 4);
@@ -76,6 +77,7 @@ uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles) {
 	pump = head[0]; vcc = head[1]; v_min = head[2]; v_max = head[3];
 	if (!k_step) fail("batch before the plant kernel was loaded ('K')", NULL);
 	if (n < 1 || n > 8) fail("batch with a bad channel count", NULL);
+	if (steps == 0) fail("batch of no steps", NULL);
 	all_bits = (1u << n) - 1u;
 	size_t sizes[7] = { ngp, n * np, n * ntable, (size_t)n * nstate, (size_t)nglobal, 3u * n,
 		(size_t)steps * (n + 1) };
@@ -93,7 +95,7 @@ uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles) {
 		if (i < 7) { rd(p, sizes[i] * sizeof *p); p += sizes[i]; }
 	}
 	t_plant = cycle;
-	pl_running = steps > 0;
+	pl_running = 1;
 	return steps;
 }
 
@@ -106,6 +108,7 @@ static void plant_to(uint64_t cycle) {
 	t_plant = cycle;
 }
 
+// Moves the plant to an output edge, then applies the edge.
 void pl_edge(uint64_t cycle, char kind, uint32_t value) {
 	plant_to(cycle);
 	if (kind == 'A') valve_bits = value & all_bits;
@@ -119,6 +122,7 @@ static uint32_t units(double volts) {
 	return u > 0 ? (uint32_t)u : 0u;
 }
 
+// Moves the plant to the end of step `index`, reads its sensors with that step's noise and feeds the ADC.
 void pl_end_step(uint64_t cycle, uint32_t index, pl_analog_fn analog) {
 	plant_to(cycle);
 	k_sense(n, gp, ss, gs, sens, vcc, v_min, v_max, zz + (size_t)index * (n + 1), supply, out);
@@ -127,6 +131,7 @@ void pl_end_step(uint64_t cycle, uint32_t index, pl_analog_fn analog) {
 	if (!isnan(out[3 * n + 1]) && channels <= PL_SUPPLY_ADC) analog(PL_SUPPLY_ADC, units(out[3 * n + 1]));
 }
 
+// Ends the batch: 'Y' with S, GS and the last sensor row.
 void pl_finish(pl_put_fn put) {
 	pl_running = 0;
 	uint8_t op = 'Y';

@@ -20,9 +20,10 @@ typedef void (*pl_analog_fn)(uint8_t index, uint32_t units);  /* sets an analog 
 
 extern int pl_running;   /* nonzero while a batch runs: the harness then reports its edges to pl_edge */
 
-/* 'K': loads the plant kernel library (path of u16 n bytes read by `rd`); returns 0, or -1 with a message. */
-int pl_load(pl_read_fn rd);
-/* 'L': reads a batch's arguments (after the opcode) and starts it at `cycle`; returns its step count, 0 on error. */
+/* 'K': loads the plant kernel library (path of u16 n bytes read by `rd`). A library that cannot be loaded ends the
+ * harness with a one-line message on stderr, as every error here does. */
+void pl_load(pl_read_fn rd);
+/* 'L': reads a batch's arguments (after the opcode) and starts it at `cycle`; returns its step count (>= 1). */
 uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles);
 /* An output edge at `cycle`: the plant moves up to it with the old outputs, then takes the new one. */
 void pl_edge(uint64_t cycle, char kind, uint32_t value);

@@ -4,10 +4,9 @@ from __future__ import annotations
 import json
 
 from ..errors import SoftgripError
-from ..units import parse_pressure
 from .design_fea import add_fe_options, fea_sweep, fea_table_cli, register_fea
 
-from .design_flags import add_design_flags, checked_design_from_args
+from .design_flags import add_design_flags, checked_design_from_args, design_pressure
 
 
 def register(subparsers) -> None:
@@ -57,13 +56,6 @@ def _base(name):
         raise SoftgripError(str(exc)) from None
 
 
-def _pressure(text) -> float:
-    p = parse_pressure(text)
-    if not 0.0 <= p <= 1e6:
-        raise SoftgripError(f"pressure {text!r} out of the model's range 0..1 MPa")
-    return p
-
-
 # Handler of `design predict`.
 def _predict(args) -> int:
     from ..material.laws import paper_silicone
@@ -74,7 +66,7 @@ def _predict(args) -> int:
     geom = checked_design_from_args(args)
     if args.fingers < 1 or args.friction < 0:
         raise SoftgripError("--fingers must be >= 1 and --friction >= 0")
-    p = _pressure(args.pressure)
+    p = design_pressure(args.pressure)
     law = paper_silicone()
     import math
     g = geometry_arrays(geom)
@@ -114,7 +106,7 @@ def _sweep(args) -> int:
     from ..design.sweep import PARAMS, sweep, to_si
     if args.param not in PARAMS or args.param == "L":
         raise SoftgripError(f"unknown parameter {args.param!r}; choose one of W, b, a, H, n, x")
-    p = _pressure(args.pressure)
+    p = design_pressure(args.pressure)
     base = _base(args.base)
     try:
         designs, angles = sweep(args.param, [to_si(args.param, v) for v in args.values], p, base)

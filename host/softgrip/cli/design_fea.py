@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SoftgripError
-from .design_flags import add_design_flags, checked_design_from_args
+from .design_flags import add_design_flags, checked_design_from_args, design_pressure
 
 MM = 1e-3
 
@@ -72,9 +72,8 @@ def _progress_line(text):
 def _fea(args) -> int:
     from ..design.fea import ConvergenceError, FEInputError, analyse
     from ..design.fea.output import write_png, write_vtu
-    from .design import _pressure
     geom = checked_design_from_args(args)
-    p = _pressure(args.pressure)
+    p = design_pressure(args.pressure)
     s = fe_settings(args)
     try:
         res, fe, u = analyse(geom, p, s["law"], h=s["h"], kappa_ratio=s["kappa_ratio"], blocked=not args.no_blocked,

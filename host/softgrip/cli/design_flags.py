@@ -5,6 +5,7 @@ import math
 from dataclasses import replace
 
 from ..errors import SoftgripError
+from ..units import parse_pressure
 
 GEOM_FLAGS = {"W": "width", "b": "airbag_length", "a": "airbag_width", "H": "airbag_depth", "x": "pitch",
               "height": "height", "bottom": "bottom", "groove": "groove_width", "end": "end_length"}
@@ -45,3 +46,11 @@ def checked_design_from_args(args):
         return geom.check()
     except ValueError as exc:
         raise SoftgripError(f"impossible design: {exc}") from None
+
+
+def design_pressure(text) -> float:
+    """A pressure argument (Pa; kPa, MPa, psi, bar accepted) checked against the design models' range 0..1 MPa."""
+    p = parse_pressure(text)
+    if not 0.0 <= p <= 1e6:
+        raise SoftgripError(f"pressure {text!r} out of the model's range 0..1 MPa")
+    return p

@@ -40,7 +40,7 @@ def fe_points(table: dict | None = None, dataset=DATASET) -> list[tuple]:
             g = FingerGeometry(**d["geometry"])
             res = d["result"]
             stop = res["contact_pressure"] or float("inf")
-            top = 0.0
+            top = -1.0                   # the path starts at 0 Pa
             for p, a in zip(res["pressure"], res["angle_deg"]):
                 if p <= top:
                     break                # past the pressure's maximum: the volume-controlled branch

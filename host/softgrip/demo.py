@@ -30,29 +30,26 @@ SETTLED_PA_S = 10e3           # drift that still counts as settled: above the sl
 MODEL_RANGE_DEG = 360.0       # plot limit: one turn (the plant holds the angle at self-contact, below it)
 
 
-class AngleTap:
-    """Wraps a Plant and keeps (time, angle) of every step so log rows can carry the finger's bending angle."""
+class TraceAngles:
+    """The finger's bending angles from the emulator's plant trace (Emulator.start_trace: true pressures and angles
+    after every step, batches included), looked up by emulated time.
+    """
 
-    def __init__(self, plant):
-        self._plant = plant
-        self.times: list[float] = []
-        self.angles: list[np.ndarray] = []
-
-    def __getattr__(self, name):
-        return getattr(self._plant, name)
-
-    def step(self, dt, valves, pump, exhaust=None):
-        """Steps the wrapped plant by dt (s) and keeps the output's time (s) and bending angles (rad)."""
-        out = self._plant.step(dt, valves, pump, exhaust)
-        self.times.append(out.time)
-        self.angles.append(out.angle.copy())
-        return out
+    def __init__(self, emu):
+        self._trace = emu.driver.trace          # appended to by the driver thread, read here
+        self._times = np.zeros(0)
+        self._angles = np.zeros((0, emu.channels))
 
     def angles_at(self, t) -> np.ndarray:
-        """Bending angles (deg) at plant times t (s), from the nearest earlier step."""
-        times = np.asarray(self.times)
-        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
-        return np.rad2deg(np.asarray(self.angles)[k])
+        """Bending angles (deg) at emulated times t (s), from the nearest earlier step."""
+        new = self._trace[len(self._times):]
+        if new:
+            self._times = np.concatenate([self._times, [r[0] for r in new]])
+            self._angles = np.concatenate([self._angles, [r[2][:self._angles.shape[1]] for r in new]])
+        if not len(self._times):
+            return np.zeros((len(np.atleast_1d(t)), self._angles.shape[1]))
+        k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._times) - 1)
+        return np.rad2deg(self._angles[k])
 
 
 def _experiment(name: str, time_scale: float = 1.0):
@@ -73,9 +70,10 @@ def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: 
     from .plant import Plant
     from .settings_file import apply_settings
 
-    tap = AngleTap(Plant(cfg))
     paths: dict[str, Path] = {}
-    with Emulator(backend=backend, speed=speed, plant=tap) as emu:
+    with Emulator(backend=backend, speed=speed, plant=Plant(cfg)) as emu:
+        emu.start_trace()
+        angles = TraceAngles(emu)
         if emu.backend == "native":
             rig = rig.replace("in simavr (atmega2560, 16 MHz)", "core on the host (native backend)")
         print(f"emulated board ({emu.backend}) on {emu.port}: {rig}", file=sys.stderr)
@@ -83,12 +81,13 @@ def _run_rig(cfg, settings: dict, experiments, out_dir: Path, suffix: str, rig: 
             if settings:
                 apply_settings(dev, settings)
                 dev.clear_faults()
-            # Board time (firmware micros since its reset) -> plant time: measured once, to a few ms.
-            plant_t = tap.times[-1] if tap.times else 0.0
-            offset = plant_t - dev.status().uptime
+            # Board time (firmware micros since its reset) -> emulated time: measured once, to a few ms.
+            before = emu.emulated_time
+            uptime = dev.status().uptime
+            offset = (before + emu.emulated_time) / 2 - uptime
 
             def angle_source(batch):
-                return tap.angles_at(np.array([t.time for t in batch]) + offset)
+                return angles.angles_at(np.array([t.time for t in batch]) + offset)
 
             meta = {"rig": rig, "plant_config": cfg.to_dict()}
             for name in experiments:

@@ -1,5 +1,6 @@
 """The batched lockstep (the plant kernel inside the harness, 'L' in lockstep.h) against the step-by-step driver:
-the same firmware, plant and seed give bit-identical plant states, sensor readings, output edges and UART traffic."""
+the same firmware, plant and seed give bit-identical plant states, sensor readings, traces, output edges and UART
+traffic."""
 from __future__ import annotations
 
 import tempfile
@@ -35,13 +36,14 @@ def _run(backend: str, cfg: PlantConfig, batch: int, steps: int = 600) -> dict:
             for seq, (name, values) in enumerate(COMMANDS, 1):
                 h.uart_in(P.encode_frame(seq, P.MESSAGES[name].id, P.encode_payload(name, **values)))
             driver.history = []
+            driver.trace = []
             done = 0
             while done < steps:
                 done += driver.run(min(batch, steps - done)) if batch > 1 else (driver.step() or 1)
             return {"S": plant.S.copy(), "GS": plant.GS.copy(), "volts": driver.output.sensor_volts.copy(),
                     "supply": driver.output.supply_volts, "edges": list(driver.history),
                     "bytes": driver.counters.mcu_bytes_out, "cycle": h.cycle, "steps": driver.counters.steps,
-                    "batched": driver.can_batch()}
+                    "batched": driver.can_batch(), "trace": driver.trace}
         finally:
             h.close()
 
@@ -62,6 +64,11 @@ def test_batches_match_single_steps(backend, rig):
     np.testing.assert_array_equal(one["GS"], many["GS"])
     np.testing.assert_array_equal(one["volts"], many["volts"])
     np.testing.assert_equal(one["supply"], many["supply"])
+    assert len(one["trace"]) == len(many["trace"]) == 600      # every step's true pressures and angles
+    for a, b in zip(one["trace"], many["trace"]):
+        assert a[0] == b[0]
+        np.testing.assert_array_equal(a[1], b[1])
+        np.testing.assert_array_equal(a[2], b[2])
 
 
 def test_a_plant_effect_in_python_runs_step_by_step():

@@ -64,7 +64,7 @@ class LockstepDriver:
         self.counters = DriverCounters()
         self.output = None
         self.history: list | None = None         # when a list, (cycle, kind, value) edges are appended
-        self.trace: list | None = None           # when a list, (time s, true pressures Pa) per step are appended
+        self.trace: list | None = None           # when a list, (time s, true pressures Pa, angles rad) per step
         self._wall0 = time.monotonic()
         self._cycle0 = harness.cycle
         self.plant_step(1e-6)                    # sensors at rest before the first instruction
@@ -179,15 +179,15 @@ class LockstepDriver:
         if self.port is not None:
             self.port.flush_due(self.harness.cycle / F_CPU)
         if self.trace is not None:
-            self.trace.append((self.harness.cycle / F_CPU, self.output.pressure.copy()))
+            self.trace.append((self.harness.cycle / F_CPU, self.output.pressure.copy(), self.output.angle.copy()))
         self.counters.steps += 1
         self._pace()
 
     def can_batch(self) -> bool:
         """True when steps can run as one harness batch: the plant is a Plant that the C kernel alone steps and reads
-        (no effect or fault in Python), and no per-step trace is recorded.
+        (no effect or fault in Python).
         """
-        return self._hold is not None and self.trace is None and self.plant.kernel_only()
+        return self._hold is not None and self.plant.kernel_only()
 
     def batch_steps(self, until_cycle: float = float("inf")) -> int:
         """Steps for the next run(): BATCH_S of emulated time (PACED_BATCH_S when paced), one step while the host is
@@ -218,11 +218,12 @@ class LockstepDriver:
         sens, vcc, v_min, v_max, supply = plant.sense_inputs()
         arrays = np.concatenate([plant.GP, plant.P.ravel(), plant.T.ravel(), plant.S.ravel(), plant.GS, sens,
                                  plant.noise(steps).ravel()])
-        state = plant.S.size + plant.GS.size
-        step = harness.run_batch(steps, self.step_cycles, plant.n, self.channels, self.exhaust_pairs, supply,
+        state, n = plant.S.size + plant.GS.size, plant.n
+        trace = self.trace
+        step = harness.run_batch(steps, self.step_cycles, n, self.channels, self.exhaust_pairs, supply,
                                  self._valve_bits, self._exhaust_bits, min(max(self.pump, 0.0), 1.0),
                                  (vcc, v_min, v_max), (L.NGP, L.NP, L.TABLE_N, L.NS, L.NGS), arrays.tobytes(),
-                                 8 * state)
+                                 8 * state, all_rows=trace is not None)
         for _, kind, value in step.edges:
             self.apply_edge(kind, value)
         if self.history is not None:
@@ -230,7 +231,10 @@ class LockstepDriver:
         block = np.frombuffer(step.plant, dtype=np.float64)
         plant.S[...] = block[:plant.S.size].reshape(plant.S.shape)
         plant.GS[...] = block[plant.S.size:state]
-        self.output = plant.output_from(block[state:].copy(), vcc)
+        rows = block[state:].reshape(-1, 3 * n + 3)   # per row: end cycle, then the sensor row
+        self.output = plant.output_from(rows[-1, 1:].copy(), vcc)
+        if trace is not None:
+            trace.extend((r[0] / F_CPU, r[1 + n:1 + 2 * n].copy(), r[1 + 2 * n:1 + 3 * n].copy()) for r in rows)
         self._held = False
         if step.stopped:
             self.counters.stopped = step.stopped

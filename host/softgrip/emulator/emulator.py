@@ -303,20 +303,27 @@ class Emulator:
         return self.call(take)
 
     def start_trace(self) -> None:
-        """Records the plant's true pressures (time s, Pa gauge per channel) after every step until stop_trace()."""
+        """Records the plant's true pressures (Pa gauge) and bending angles (rad) per channel after every step until
+        stop_trace().
+        """
         self.call(lambda: setattr(self.driver, "trace", []))
 
-    def stop_trace(self):
-        """Returns (times (N,) s, pressures (N, n_ch) Pa gauge) recorded since start_trace() and stops recording."""
+    def stop_trace(self, angles: bool = False):
+        """Returns (times (N,) s, pressures (N, n_ch) Pa gauge), with angles: (times, pressures, angles (N, n_ch)
+        rad), recorded since start_trace(), and stops recording.
+        """
         import numpy as np
 
         def take():
             tr, self.driver.trace = self.driver.trace or [], None
             return tr
         tr = self.call(take)
-        if not tr:
-            return np.zeros(0), np.zeros((0, self.channels))
-        return np.array([t for t, _ in tr]), np.array([p for _, p in tr])
+        n = self.channels
+        times = np.array([r[0] for r in tr]) if tr else np.zeros(0)
+        pressures = np.array([r[1] for r in tr]) if tr else np.zeros((0, n))
+        if not angles:
+            return times, pressures
+        return times, pressures, (np.array([r[2] for r in tr]) if tr else np.zeros((0, n)))
 
     def stats(self) -> EmulatorStats:
         """Emulation figures: tick cost and CPU load, speed, UART and port counters."""

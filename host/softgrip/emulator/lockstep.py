@@ -172,17 +172,17 @@ class Harness:
 
     def run_batch(self, steps: int, step_cycles: int, n: int, channels: int, exhaust_pairs: bool, supply: bool,
                   valve_bits: int, exhaust_bits: int, pump: float, sense: tuple, sizes: tuple, arrays: bytes,
-                  state_bytes: int) -> Step:
+                  state_bytes: int, all_rows: bool = False) -> Step:
         """Runs `steps` steps of `step_cycles` cycles with the plant inside the harness ('L' in lockstep.h): after
         each step the plant kernel moves through the MCU's output edges and its sensors are fed back. `sense` is
         (vcc, v_min, v_max) V, `sizes` the layout's (NGP, NP, TABLE_N, NS, NGS), `arrays` the doubles GP, P, T, S,
         GS, sensor parameters and noise rows; the answer's `plant` holds `state_bytes` of S and GS, then the last
-        sensor row.
+        step's (all_rows: every step's) end cycle and sensor row, 3n + 3 doubles each.
         """
-        flags = (1 if exhaust_pairs else 0) | (2 if supply else 0)
+        flags = (1 if exhaust_pairs else 0) | (2 if supply else 0) | (4 if all_rows else 0)
         self._send(_BATCH.pack(b"L", steps, step_cycles, n, channels, flags, valve_bits, exhaust_bits, 0, *sizes,
                                pump, *sense) + arrays)
-        self._plant_bytes = state_bytes + (3 * n + 2) * 8
+        self._plant_bytes = state_bytes + (steps if all_rows else 1) * (3 * n + 3) * 8
         return self._read_until_done()
 
     def set_analog(self, index: int, volts: float) -> None:

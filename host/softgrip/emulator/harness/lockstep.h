@@ -14,7 +14,7 @@
  *   'K' u16 n, n bytes        load the plant kernel: the path of the shared library softgrip.plant.ckernel built
  *   'L' batch                 run steps with the plant inside the harness (plant_loop.h); answered by events, 'Y', 'D':
  *       u32 steps, u32 cycles per step, u8 n channels, u8 channels fed, u8 flags (1 = 2/2 pairs, 2 = supply
- *       sensor), u8 valve bits, u8 exhaust coil bits, u8 0, u16 NGP, NP, TABLE_N, NS, NGS (the plant layout),
+ *       sensor, 4 = every step's row in 'Y'), u8 valve bits, u8 exhaust coil bits, u8 0, u16 NGP, NP, TABLE_N, NS, NGS (the plant layout),
  *       then doubles in the host's byte order: pump duty 0..1, vcc, v_min, v_max (V), GP, P, T, S, GS,
  *       sensor offset/gain/noise (3n), noise rows (steps x (n + 1))
  *   'Q'                       quit
@@ -23,7 +23,8 @@
  *   'M' u64 cycle u16 duty           pump duty changed, 0..65535 = 0..100 %
  *   'T' u8 n, n bytes                bytes the MCU transmitted on UART0
  *   'C' u8 state                     the MCU stopped (simavr cpu_Done = 6 / cpu_Crashed = 7); time still advances
- *   'Y' doubles                      end of a batch: S, GS and the last sensor row (sg_sense, 3n + 2)
+ *   'Y' doubles                      end of a batch: S, GS, then the last step's (flag 4: every step's) end cycle
+ *                                    and sensor row (sg_sense, 3n + 2)
  *   'D' u64 cycle                    the advance (reset, batch) is complete; the MCU's total cycle count
  *   'S' u64 cycle u64 ticks u64 tick_sum u32 tick_max u32 tick_last u32 rx_overruns u32 rx_bytes u32 tx_bytes
  *       u32 resets u32 uart_cycles_per_byte                (tick figures from the GPIOR0 marker; 0 when the backend cannot count cycles)

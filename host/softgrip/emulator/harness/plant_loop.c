@@ -23,12 +23,13 @@ int pl_running;
 
 static step_bits_fn k_step;
 static sense_fn k_sense;
-static int n, channels, pairs, supply, nstate, nglobal;
+static int n, channels, pairs, supply, all_rows, nstate, nglobal;
 static unsigned all_bits, valve_bits, exhaust_bits;
 static double pump, vcc, v_min, v_max;
-static double *buf;              /* GP | P | T | S | GS | sens | z | out, one allocation */
+static double *buf;              /* GP | P | T | S | GS | sens | z | rows, one allocation */
 static size_t buf_cap;
-static double *gp, *pp, *tt, *ss, *gs, *sens, *zz, *out;
+static double *gp, *pp, *tt, *ss, *gs, *sens, *zz, *rows, *out;   /* rows: every step's [cycle, sensor row] */
+static uint32_t nsteps;
 static uint64_t t_plant;         /* the cycle the plant has reached */
 
 // Exits with a one-line message on stderr (the Python side reports the last stderr line).
@@ -68,7 +69,7 @@ uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles) {
 	*step_cycles = rd_le(rd, 4);
 	uint8_t h[6];
 	rd(h, sizeof h);
-	n = h[0]; channels = h[1]; pairs = h[2] & 1; supply = (h[2] >> 1) & 1;
+	n = h[0]; channels = h[1]; pairs = h[2] & 1; supply = (h[2] >> 1) & 1; all_rows = (h[2] >> 2) & 1;
 	valve_bits = h[3]; exhaust_bits = h[4];
 	size_t ngp = rd_le(rd, 2), np = rd_le(rd, 2), ntable = rd_le(rd, 2);
 	nstate = (int)rd_le(rd, 2); nglobal = (int)rd_le(rd, 2);
@@ -81,19 +82,22 @@ uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles) {
 	all_bits = (1u << n) - 1u;
 	size_t sizes[7] = { ngp, n * np, n * ntable, (size_t)n * nstate, (size_t)nglobal, 3u * n,
 		(size_t)steps * (n + 1) };
-	size_t total = 3u * n + 2;
+	size_t row = 3u * n + 3, total = (all_rows ? steps : 1u) * row;
 	for (int i = 0; i < 7; i++) total += sizes[i];
 	if (total > buf_cap) {
 		buf = (double *)realloc(buf, total * sizeof *buf);
 		if (!buf) fail("out of memory for a batch", NULL);
 		buf_cap = total;
 	}
-	double **parts[8] = { &gp, &pp, &tt, &ss, &gs, &sens, &zz, &out };
+	double **parts[7] = { &gp, &pp, &tt, &ss, &gs, &sens, &zz };
 	double *p = buf;
-	for (int i = 0; i < 8; i++) {
+	for (int i = 0; i < 7; i++) {
 		*parts[i] = p;
-		if (i < 7) { rd(p, sizes[i] * sizeof *p); p += sizes[i]; }
+		rd(p, sizes[i] * sizeof *p);
+		p += sizes[i];
 	}
+	rows = p;
+	nsteps = steps;
 	t_plant = cycle;
 	pl_running = 1;
 	return steps;
@@ -125,18 +129,21 @@ static uint32_t units(double volts) {
 // Moves the plant to the end of step `index`, reads its sensors with that step's noise and feeds the ADC.
 void pl_end_step(uint64_t cycle, uint32_t index, pl_analog_fn analog) {
 	plant_to(cycle);
+	double *row = rows + (all_rows ? (size_t)index * (3u * n + 3) : 0u);
+	row[0] = (double)cycle;
+	out = row + 1;
 	k_sense(n, gp, ss, gs, sens, vcc, v_min, v_max, zz + (size_t)index * (n + 1), supply, out);
 	int fed = channels < n ? channels : n;
 	for (int c = 0; c < fed; c++) analog((uint8_t)c, units(out[c]));
 	if (!isnan(out[3 * n + 1]) && channels <= PL_SUPPLY_ADC) analog(PL_SUPPLY_ADC, units(out[3 * n + 1]));
 }
 
-// Ends the batch: 'Y' with S, GS and the last sensor row.
+// Ends the batch: 'Y' with S, GS and the last step's [cycle, sensor row] (every step's with flag 4).
 void pl_finish(pl_put_fn put) {
 	pl_running = 0;
 	uint8_t op = 'Y';
 	put(&op, 1);
 	put(ss, (size_t)n * nstate * sizeof *ss);
 	put(gs, (size_t)nglobal * sizeof *gs);
-	put(out, (3u * n + 2) * sizeof *out);
+	put(rows, (all_rows ? nsteps : 1u) * (3u * n + 3) * sizeof *rows);
 }

@@ -29,7 +29,8 @@ uint32_t pl_begin(pl_read_fn rd, uint64_t cycle, uint32_t *step_cycles);
 void pl_edge(uint64_t cycle, char kind, uint32_t value);
 /* Ends step `index` at `cycle`: the plant moves up to it, its sensors are read with that step's noise and fed. */
 void pl_end_step(uint64_t cycle, uint32_t index, pl_analog_fn analog);
-/* Ends the batch: appends 'Y' with the plant state and the last sensor reading. */
+/* Ends the batch: appends 'Y' with the plant state and the last step's cycle and sensor reading (every step's when
+ * the batch asked for all rows). */
 void pl_finish(pl_put_fn put);
 
 #ifdef __cplusplus

@@ -49,8 +49,10 @@ class Dataset:
         if len(chans) != 1:
             raise SoftgripError(f"the logs have different channel counts: {sorted(chans)}")
         self.channels = chans.pop()
+        plant = None                   # one plant for every log (its angle tables take a while to build)
         for lg, role in pairs:
-            sim = Simulator(lg, self.config, substep=min(self.config.max_substep, substep))
+            sim = Simulator(lg, self.config, substep=min(self.config.max_substep, substep), plant=plant)
+            plant = sim.plant
             fit, hold = row_masks(lg, role, fit_seconds)
             last = np.flatnonzero(fit)
             fit_ticks = int(sim.sample_tick[last[-1]]) + 2 if len(last) else 0
@@ -65,6 +67,7 @@ class Dataset:
         self.block = block_length(self.hold_seconds)
         self.period_rows = [max(1, int(round(e.log.rate * e.sim.period * TICK))) for e in self.entries]
         self._cache: dict = {}
+        self._fixed: dict = {}         # measured period means and residual scales (clear_cache forgets them too)
         for e, nu in zip(self.entries, fit_nuisance(self)):
             e.nuis0 = nu
         self.clear_cache()
@@ -74,6 +77,16 @@ class Dataset:
     def clear_cache(self) -> None:
         """Forgets every cached replay."""
         self._cache.clear()
+        self._fixed: dict = {}
+
+    # Period average (period_rows) of a measured signal over its first n rows (a replay's rows are always the
+    # first n: the sample ticks rise), computed once.
+    def _measured_mean(self, k: int, s: str, meas: np.ndarray, n: int) -> np.ndarray:
+        key = ("mean", k, s, n)
+        if key not in self._fixed:
+            x = meas[:n]
+            self._fixed[key] = _period_mean(x[:, None] if x.ndim == 1 else x, self.period_rows[k])
+        return self._fixed[key]
 
     def fit_nuisance(self, model=(), start=None) -> list:
         """The nuisance of every log fitted for `model` (nuisance.fit_nuisance), from `start` if given."""
@@ -139,11 +152,10 @@ class Dataset:
             meas = {"pressure": e.log.pressure, "angle": e.log.angle, "supply": e.log.supply}[s]
             if meas is None:
                 continue
-            meas = meas[rows]
             simv = sim[s]
-            if meas.ndim == 1:
-                meas, simv = meas[:, None], simv[:, None]
-            out[s] = (_period_mean(meas, m), uniform_filter1d(simv, m, axis=0, mode="nearest"))
+            if simv.ndim == 1:
+                simv = simv[:, None]
+            out[s] = (self._measured_mean(k, s, meas, len(rows)), uniform_filter1d(simv, m, axis=0, mode="nearest"))
         return out
 
     def residual(self, model, role: str, phases=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -184,8 +196,12 @@ class Dataset:
         """Per-row scale (signal units: Pa, rad) of the residual of entry k: noise floor and model uncertainty combined.
         """
         e = self.entries[k]
-        v = e.var[s][rows] if e.var is not None else 0.0
-        return np.sqrt(self.floor[s] ** 2 + v)
+        if e.var is None:
+            return np.sqrt(self.floor[s] ** 2 + 0.0)
+        key = ("scale", k, s)
+        if key not in self._fixed:
+            self._fixed[key] = np.sqrt(self.floor[s] ** 2 + e.var[s])
+        return self._fixed[key][rows]
 
 def quasi_static_angle(plant, p) -> np.ndarray:
     """Quasi-static angle (rad) per channel at gauge pressures p (Pa; rows, n_ch) from the plant's angle tables."""

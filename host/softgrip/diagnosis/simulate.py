@@ -18,13 +18,17 @@ from ..firmware_rules import TICK, Rules
 from ..plant import Override, Plant, PlantConfig
 from ..plant import layout as L
 from .commands import duty_at_ticks
+from .kernel_replay import direct_ok, replay_ticks, step_lengths
 from .logdata import LogData
 
 
 class Simulator:
     """Replays one log (or its first ticks) for a plant config and parameter overrides."""
 
-    def __init__(self, log: LogData, config: PlantConfig, substep: float | None = None):
+    def __init__(self, log: LogData, config: PlantConfig, substep: float | None = None, plant: Plant | None = None):
+        """Prepares the replay of `log` for `config` at plant sub-step `substep` (s). plant: a Plant another Simulator
+        of the same config, channel count and sub-step made, to share (every run rebuilds and resets it).
+        """
         self.substep = substep or config.max_substep
         self.log = log
         self.config = copy.deepcopy(config)
@@ -42,8 +46,11 @@ class Simulator:
         self.phase = np.zeros(log.channels, dtype=int)
         self._coil_cache: dict = {}
         self.sample_tick = np.clip(np.round(log.time / TICK).astype(int), 0, self.n_ticks - 1)
-        self.plant = Plant(self.config)
+        self.plant = plant if plant is not None else Plant(self.config)
         self._coils = None
+        self._coils_u8 = None          # the current coils as C-contiguous uint8 (the kernel's batch entry)
+        self._config_cache: dict = {}
+        self._dts: dict = {}           # step lengths per replay length
         self.set_shift(0, force=True)
 
     def coils(self):
@@ -72,6 +79,7 @@ class Simulator:
             return
         self.phase = phase
         self._coils = None
+        self._coils_u8 = None
 
     def set_shift(self, ticks: int, interpolate: bool = False, bracket: int = 0, force: bool = False) -> None:
         """Moves every logged command change by `ticks` 1 ms ticks (the frame-timing sensitivity of the replay); with
@@ -87,7 +95,9 @@ class Simulator:
                                         lg.continuous if interpolate or bracket else None, self.bracket)
         self.exhaust_ticks = None if lg.exhaust is None else duty_at_ticks(lg.time, lg.exhaust, self.n_ticks, off)
         self.pump_ticks = duty_at_ticks(lg.time, lg.pump[:, None], self.n_ticks, off)[:, 0]
+        self._pump = np.ascontiguousarray(np.clip(self.pump_ticks, 0.0, 1.0))
         self._coils = None
+        self._coils_u8 = None
 
     def run(self, global_edits: dict | None = None, channel_edits: dict | None = None,
             n_ticks: int | None = None, substep: float | None = None) -> dict:
@@ -96,10 +106,7 @@ class Simulator:
         (rad), supply (Pa gauge).
         """
         n_ticks = self.n_ticks if n_ticks is None else min(n_ticks, self.n_ticks)
-        cfg_new = copy.deepcopy(self.config)
-        cfg_new.max_substep = substep or self.substep
-        for path, v in (global_edits or {}).items():
-            _set(cfg_new, path, v)
+        cfg_new = self._config(global_edits, substep or self.substep)
         effects = []
         for path, vals in (channel_edits or {}).items():
             for c, v in enumerate(vals):
@@ -111,18 +118,47 @@ class Simulator:
         if self.supply0 > 0:        # the supply need not be empty when a log starts (a fitted nuisance)
             gp = self.plant.GP
             self.plant.GS[L.GS_MS] *= ((self.supply0 + gp[L.G_PATM]) / gp[L.G_PATM]) ** (1.0 / gp[L.G_K])
-        t = np.arange(n_ticks) * TICK
-        sup, exh = self.coils()
-        out = self.plant.replay(t, sup[:n_ticks], self.pump_ticks[:n_ticks],
-                                exhaust=None if exh is None else exh[:n_ticks])
+        raw, angle, ps = self._replay(n_ticks)
         # the reading of tick k is the sensor at the start of the tick = the end of tick k-1
-        raw = 1024.0 * out["sensor_volts"] / out["vcc"][:, None]
         raw = np.vstack([raw[:1] * 0.0 + 1024.0 * cfg_new.sensor.offset, raw[:-1]])
         reading = self.rules.reading(raw)
         sc = cfg_new.sensor
-        ps = np.concatenate([[0.0], out["supply_pressure"][:-1]])
+        ps = np.concatenate([[0.0], ps[:-1]])
         supply = self.rules.reading(1024.0 * (sc.offset + sc.gain * ps), ch=None)
-        return {"reading": reading, "angle": out["angle"], "supply": supply, "n_ticks": n_ticks}
+        return {"reading": reading, "angle": angle, "supply": supply, "n_ticks": n_ticks}
+
+    # The config with global edits {path: value} at sub-step `substep` (s), kept for the next run with the same ones.
+    def _config(self, global_edits: dict | None, substep: float):
+        key = (substep, tuple(sorted((p, repr(v)) for p, v in (global_edits or {}).items())))
+        cfg = self._config_cache.get(key)
+        if cfg is None:
+            cfg = copy.deepcopy(self.config)
+            cfg.max_substep = substep
+            for path, v in (global_edits or {}).items():
+                _set(cfg, path, v)
+            if len(self._config_cache) > 16:
+                self._config_cache.clear()
+            self._config_cache[key] = cfg
+        return cfg
+
+    # Replays the plant (rebuilt and reset) over ticks [0, n_ticks) with the current commands: the sensor reading at
+    # the end of each tick in ADC counts of vcc (n_ticks, n), the angle (rad) and the supply pressure (Pa gauge).
+    def _replay(self, n_ticks: int):
+        sup, exh = self.coils()
+        if direct_ok(self.plant):
+            if n_ticks not in self._dts:
+                self._dts[n_ticks] = step_lengths(n_ticks, TICK)
+            if self._coils_u8 is None:
+                self._coils_u8 = (np.ascontiguousarray(sup, dtype=np.uint8),
+                                  None if exh is None else np.ascontiguousarray(exh, dtype=np.uint8))
+            su, eu = self._coils_u8
+            out = replay_ticks(self.plant, self._dts[n_ticks], su[:n_ticks], self._pump[:n_ticks],
+                               None if eu is None else eu[:n_ticks])
+            return out["raw"], out["angle"], out["supply_pressure"]
+        t = np.arange(n_ticks) * TICK
+        out = self.plant.replay(t, sup[:n_ticks], self.pump_ticks[:n_ticks],
+                                exhaust=None if exh is None else exh[:n_ticks])
+        return 1024.0 * out["sensor_volts"] / out["vcc"][:, None], out["angle"], out["supply_pressure"]
 
 
 # Sets a dotted config path, scaling when the value is given as ("scale", factor).

@@ -159,12 +159,17 @@ class Rules:
             tab = np.zeros(65536, dtype=np.int32)
             self.lib.fr_pa_table(self.core_channels if ch is None else ch - first, tab)
             self._group(0)
-            self._tables[key] = tab / 256.0
-        tab = self._tables[key]
+            tab = tab / 256.0
+            self._tables[key] = (tab, tab[1:].copy())
+        tab, above = self._tables[key]
         c = np.clip(counts, 0.0, 65535.0)
-        i = np.minimum(np.floor(c).astype(np.int64), 65534)
+        i = np.minimum(c.astype(np.intp), 65534)   # the floor: c >= 0
         f = c - i
-        return tab[i] * (1.0 - f) + tab[i + 1] * f
+        lo, hi = tab.take(i), above.take(i)    # the core's values at counts i and i + 1
+        lo *= 1.0 - f
+        hi *= f
+        lo += hi
+        return lo
 
     def reading(self, raw: np.ndarray, first: int = 0, ch: int | None = 0) -> np.ndarray:
         """The sensor path vectorised: pressures (Pa gauge) per tick from continuous readings (n_ticks, n) in ADC counts

@@ -12,7 +12,7 @@ from ..errors import SoftgripError
 from ..plant import PlantConfig
 from .candidates import library
 from .dataset import Dataset
-from .fitting import Fitted, fit
+from .fitting import PHASE_ROUNDS, Fitted, fit
 from .logdata import LogData, load
 from .summary import summary
 from .verdict import PAIR_GAIN, WEAK_BLOCKS, FLOOR_RATIO, grade, significant, transfer_fails
@@ -57,8 +57,8 @@ def _fit_job(job) -> Fitted:
     return fit(_DS, cands, start, free_from=free_from, phases=phases)
 
 
-# Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself); calls
-# tick(done, total) after each job.
+# Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself), the dearest
+# first (_cost) so that the workers finish together; calls tick(done, total) after each job.
 def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
     global _DS
     workers = min(workers, len(jobs))
@@ -68,10 +68,12 @@ def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
             out[i] = fit(ds, c, st, free_from=ff, phases=ph)
             tick and tick(i + 1, len(jobs))
         return out
+    n_active = int(ds.active.sum())
+    order = sorted(range(len(jobs)), key=lambda i: -_cost(jobs[i][0], n_active))
     _DS = ds
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
-            for n, (i, f) in enumerate(pool.imap_unordered(_indexed_job, list(enumerate(jobs)))):
+            for n, (i, f) in enumerate(pool.imap_unordered(_indexed_job, [(i, jobs[i]) for i in order])):
                 out[i] = f
                 tick and tick(n + 1, len(jobs))
     finally:
@@ -84,9 +86,15 @@ def _indexed_job(item):
     return i, _fit_job(job)
 
 
-# Plant candidates cost a replay per evaluation: start them first so the workers finish together.
-def _cost_order(cand) -> int:
-    return 0 if cand.kind == "plant" else 1
+# Rough count of the replays a fit of these candidates costs: the plant parameters' Jacobian columns over the first
+# round's evaluations, more with the phase refits of a retiming candidate, and the plant start points per channel.
+# Output effects reuse cached replays.
+def _cost(cands, n_active: int) -> float:
+    plant = [c for c in cands if c.kind == "plant"]
+    if not plant:
+        return 0.0
+    rounds = 1.0 + 0.6 * PHASE_ROUNDS if any(c.retime for c in cands) else 1.0
+    return (1 + sum(len(c.params) for c in plant)) * 10 * rounds + sum(len(c.starts) for c in plant) * n_active
 
 
 def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds: float = 60.0,
@@ -132,7 +140,7 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
             skipped[cand.name] = f"needs {cand.min_channels} active channels"
             continue
         tried.append(cand)
-    tried.sort(key=_cost_order)
+    tried.sort(key=lambda c: c.kind != "plant")   # plant effects first: the ranking's order among equal scores
     say(f"nominal held-out residual {base.hold_rms:.2f} floors; fitting {len(tried)} candidates")
     singles = _fit_all(ds, [([c], None, 0, None) for c in tried], workers,
                        lambda n, tot: say(f"  candidate {n}/{tot}"))

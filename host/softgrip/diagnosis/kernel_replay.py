@@ -9,8 +9,9 @@ import numpy as np
 from ..plant import ckernel
 
 
-# True when `plant` can be replayed by replay_ticks: C kernel, no faults, only effects that configure, no noise.
 def direct_ok(plant) -> bool:
+    """True when `plant` can be replayed by replay_ticks: C kernel, no faults, only effects that configure, no
+    sensor noise."""
     if plant.kernel != "c" or plant.faults:
         return False
     if any(hasattr(e, a) for e in plant.effects for a in ("command", "state", "output")):

@@ -24,11 +24,13 @@ COMMANDS = [("CLEAR_FAULTS", {}), ("SET_PRESSURE", {"channel": P.CHANNEL_ALL, "p
 
 # Runs 0.1 s step by step (boot), sends the commands, then `steps` more steps in batches of `batch` (1: one
 # ordinary step at a time); returns what the run produced.
-def _run(backend: str, cfg: PlantConfig, batch: int, steps: int = 600) -> dict:
+def _run(backend: str, cfg: PlantConfig, batch: int, steps: int = 600, fault: tuple | None = None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         h = Harness(harness_command(backend, eeprom_file=Path(tmp) / "eeprom.bin"))
         try:
             plant = Plant(cfg)
+            if fault:
+                plant.inject_fault(fault[0], channel=fault[1])
             driver = LockstepDriver(h, plant, plant.n, None, step_us=1000.0, speed=None,
                                     exhaust_pairs=cfg.valve.kind == "2/2")
             for _ in range(100):
@@ -48,12 +50,13 @@ def _run(backend: str, cfg: PlantConfig, batch: int, steps: int = 600) -> dict:
             h.close()
 
 
-@pytest.mark.parametrize("backend", ["native", "avr"])
-@pytest.mark.parametrize("rig", [None, "hold-pair"])
-def test_batches_match_single_steps(backend, rig):
+@pytest.mark.parametrize("backend,rig,fault", [("native", None, None), ("avr", None, None),
+                                               ("native", "hold-pair", None), ("avr", "hold-pair", None),
+                                               ("native", None, ("leak", 2)), ("native", None, ("supply_sag", None))])
+def test_batches_match_single_steps(backend, rig, fault):
     require_backend(backend)
     cfg = rigs.plant_config(rig) if rig else PlantConfig()
-    one, many = _run(backend, cfg, 1), _run(backend, cfg, 37)
+    one, many = _run(backend, cfg, 1, fault=fault), _run(backend, cfg, 37, fault=fault)
     assert many["batched"]
     assert one["bytes"] > 5000, "telemetry flowed"           # 0.6 s at 500 frames/s
     assert len(one["edges"]) > 10, "the valves switched"
@@ -78,7 +81,7 @@ def test_a_plant_effect_in_python_runs_step_by_step():
         h = Harness(harness_command("native", eeprom_file=Path(tmp) / "eeprom.bin"))
         try:
             plant = Plant(cfg)
-            plant.inject_fault("leak", channel=1, conductance=1e-9)
+            plant.inject_fault("sensor_open", channel=1)        # acts on the outputs, in Python
             driver = LockstepDriver(h, plant, plant.n, None, step_us=1000.0, speed=None)
             assert not driver.can_batch()
             assert driver.run(10) == 1

@@ -51,6 +51,12 @@ class Fault:
             plant._vcc_factor = vcc / plant.config.sensor.vcc
             plant._pump_factor *= float(self.params.get("pump", vcc / plant.config.sensor.vcc))
 
+
+@dataclass
+class SensorFault(Fault):
+    """A fault of the sensors (sensor_open, sensor_short): it acts on the plant's outputs, the others only configure
+    the plant (so a plant with only those is stepped and read by its C kernel alone)."""
+
     def output(self, plant, out):
         """Sensor faults act on the output: an open sensor reads noise near 0 V, a shorted one its rail (V)."""
         if self.name == "sensor_open":
@@ -82,4 +88,4 @@ def make_fault(name: str, channel, n_channels: int, params: dict) -> Fault:
             if not 1 <= int(ch) <= n_channels:
                 raise ValueError(f"channel {ch} out of range 1..{n_channels}")
         channels = tuple(int(ch) - 1 for ch in chs)
-    return Fault(name, channels, dict(params))
+    return (SensorFault if name in ("sensor_open", "sensor_short") else Fault)(name, channels, dict(params))

@@ -77,7 +77,7 @@ class Dataset:
     def clear_cache(self) -> None:
         """Forgets every cached replay."""
         self._cache.clear()
-        self._fixed: dict = {}
+        self._fixed.clear()
 
     # Period average (period_rows) of a measured signal over its first n rows (a replay's rows are always the
     # first n: the sample ticks rise), computed once.
@@ -197,7 +197,7 @@ class Dataset:
         """
         e = self.entries[k]
         if e.var is None:
-            return np.sqrt(self.floor[s] ** 2 + 0.0)
+            return np.sqrt(self.floor[s] ** 2)
         key = ("scale", k, s)
         if key not in self._fixed:
             self._fixed[key] = np.sqrt(self.floor[s] ** 2 + e.var[s])

@@ -1,7 +1,7 @@
 """A replay at 1 ms ticks through the plant kernel's batch entry (sg_replay) with command arrays the caller prepared
-once, and the plant's sensor transfer without noise: what Plant.replay returns for such a plant, without its
-per-call conversions and noise draws. Plant.replay is used instead whenever the plant has something this path does not
-model (faults, effects that act per step or on the outputs, sensor noise, no C kernel)."""
+once, and the plant's sensor transfer (Plant.sensor_transfer) without noise: what Plant.replay returns for such a
+plant, without its per-call conversions and noise draws. Plant.replay is used instead whenever the plant has something
+this path does not model (faults, effects that act per step or on the outputs, sensor noise, no C kernel)."""
 from __future__ import annotations
 
 import numpy as np
@@ -29,15 +29,5 @@ def replay_ticks(plant, dts: np.ndarray, valves: np.ndarray, pump: np.ndarray, e
     out_lag, out_th, out_ps = np.empty_like(out_p), np.empty_like(out_p), np.empty(n_steps)
     ckernel.load().sg_replay(n_steps, n, dts, valves.ctypes.data, None if exhaust is None else exhaust.ctypes.data,
                              pump, plant.GP, plant.P, plant.T, plant.S, plant.GS, out_p, out_lag, out_th, out_ps)
-    sc = plant.config.sensor
-    vcc = sc.vcc                      # no faults: no supply-rail factor
-    off = np.array([cc.sensor.offset for cc in plant.channel_configs])
-    gain = np.array([cc.sensor.gain for cc in plant.channel_configs])
-    volts = np.clip(vcc * (off + gain * out_lag), sc.v_min, vcc - sc.v_max_margin)
-    return {"raw": 1024.0 * volts / vcc, "angle": out_th, "supply_pressure": out_ps}
-
-
-def step_lengths(n_steps: int, tick: float) -> np.ndarray:
-    """Step lengths (s) of n_steps rows at times k tick, as Plant.replay derives them (the last: the median step)."""
-    t = np.arange(n_steps) * tick
-    return np.ascontiguousarray(np.diff(t, append=t[-1] + (np.median(np.diff(t)) if n_steps > 1 else 1e-3)))
+    vcc = plant.sense_inputs()[1]
+    return {"raw": 1024.0 * plant.sensor_transfer(out_lag) / vcc, "angle": out_th, "supply_pressure": out_ps}

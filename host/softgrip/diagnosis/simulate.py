@@ -16,9 +16,10 @@ import numpy as np
 
 from ..firmware_rules import TICK, Rules
 from ..plant import Override, Plant, PlantConfig
+from ..plant.plant import replay_step_lengths
 from ..plant import layout as L
 from .commands import duty_at_ticks
-from .kernel_replay import direct_ok, replay_ticks, step_lengths
+from .kernel_replay import direct_ok, replay_ticks
 from .logdata import LogData
 
 
@@ -147,7 +148,7 @@ class Simulator:
         sup, exh = self.coils()
         if direct_ok(self.plant):
             if n_ticks not in self._dts:
-                self._dts[n_ticks] = step_lengths(n_ticks, TICK)
+                self._dts[n_ticks] = replay_step_lengths(np.arange(n_ticks) * TICK)
             if self._coils_u8 is None:
                 self._coils_u8 = (np.ascontiguousarray(sup, dtype=np.uint8),
                                   None if exh is None else np.ascontiguousarray(exh, dtype=np.uint8))

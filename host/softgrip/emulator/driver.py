@@ -158,11 +158,16 @@ class LockstepDriver:
                 self.plant_step((cyc - t) / F_CPU)
                 t = cyc
             self.apply_edge(kind, value)
-        if self.history is not None:
-            self.history.extend(step.edges)
         if step.cycle > t:
             self.plant_step((step.cycle - t) / F_CPU)
         self.read_plant()
+        self._take_mcu_output(step)
+
+    # Records what the MCU did in a step or batch besides its edges' effect: the edge history, a stop, its UART bytes
+    # (to the port at the step's end).
+    def _take_mcu_output(self, step: Step) -> None:
+        if self.history is not None:
+            self.history.extend(step.edges)
         if step.stopped:
             self.counters.stopped = step.stopped
         if step.uart:
@@ -226,8 +231,6 @@ class LockstepDriver:
                                  8 * state, all_rows=trace is not None)
         for _, kind, value in step.edges:
             self.apply_edge(kind, value)
-        if self.history is not None:
-            self.history.extend(step.edges)
         block = np.frombuffer(step.plant, dtype=np.float64)
         plant.S[...] = block[:plant.S.size].reshape(plant.S.shape)
         plant.GS[...] = block[plant.S.size:state]
@@ -236,12 +239,7 @@ class LockstepDriver:
         if trace is not None:
             trace.extend((r[0] / F_CPU, r[1 + n:1 + 2 * n].copy(), r[1 + 2 * n:1 + 3 * n].copy()) for r in rows)
         self._held = False
-        if step.stopped:
-            self.counters.stopped = step.stopped
-        if step.uart:
-            self.counters.mcu_bytes_out += len(step.uart)
-            if self.port is not None:
-                self.port.write(step.uart, step.cycle / F_CPU)
+        self._take_mcu_output(step)
         if self.port is not None:
             self.port.flush_due(step.cycle / F_CPU)
         self.counters.steps += steps

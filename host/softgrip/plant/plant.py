@@ -360,10 +360,9 @@ class Plant:
         pump = np.ascontiguousarray(np.clip(np.broadcast_to(np.asarray(pump, dtype=float), (n_steps,)), 0, 1))
         ex = None if exhaust is None else np.ascontiguousarray(
             np.asarray(exhaust, dtype=bool).reshape(n_steps, self.n), dtype=np.uint8)
-        dts = np.diff(t, append=t[-1] + (np.median(np.diff(t)) if n_steps > 1 else 1e-3))
+        dts = replay_step_lengths(t)
         if np.any(dts < 0):
             raise ValueError("replay times must not decrease")
-        dts = np.ascontiguousarray(dts)
         per_step = any(hasattr(e, "command") or hasattr(e, "state") for e in self.effects) or self._lib is None
         if per_step:
             outs = [self.step(dts[i], valves[i], pump[i], None if ex is None else ex[i]) for i in range(n_steps)]
@@ -377,12 +376,19 @@ class Plant:
                             pump, self.GP, self.P, self.T, self.S, self.GS, out_p, out_lag, out_th, out_ps)
         return self._batch_output(t + dts, out_lag, out_p, out_th, out_ps)
 
+    def sensor_transfer(self, plag, noise=0.0) -> np.ndarray:
+        """Sensor outputs (V) of lagged pressures plag (Pa gauge; rows of n_ch) plus additive noise (V): vcc (offset +
+        gain p) + noise, clipped to the sensors' output range (the replay's sensor model, vectorised).
+        """
+        sc = self.config.sensor
+        vcc = sc.vcc * self._vcc_factor
+        return np.clip(vcc * (self._sensor_offset + self._sensor_gain * plag) + noise, sc.v_min, vcc - sc.v_max_margin)
+
     # Vectorised sensor model and output effects for a replayed batch.
     def _batch_output(self, t, plag, p, theta, ps) -> dict:
         sc = self.config.sensor
         vcc = sc.vcc * self._vcc_factor
-        volts = np.clip(vcc * (self._sensor_offset + self._sensor_gain * plag)
-                        + self._rng.normal(0.0, 1.0, plag.shape) * self._sensor_noise, sc.v_min, vcc - sc.v_max_margin)
+        volts = self.sensor_transfer(plag, self._rng.normal(0.0, 1.0, plag.shape) * self._sensor_noise)
         supply_volts = np.full(len(t), np.nan)
         if sc.supply_sensor:
             supply_volts = np.clip(vcc * (self._sensor_offset[0] + self._sensor_gain[0] * ps)
@@ -425,6 +431,14 @@ class Plant:
 
 
 # One flag per channel (bools, 0/1, an array of n) as a bit mask, bit c = channel c.
+def replay_step_lengths(t) -> np.ndarray:
+    """Step lengths (s) of replay rows at times t (s): row i is held until t[i+1], the last row for the median step
+    (1 ms for a single row); C-contiguous.
+    """
+    t = np.asarray(t, dtype=float)
+    return np.ascontiguousarray(np.diff(t, append=t[-1] + (np.median(np.diff(t)) if len(t) > 1 else 1e-3)))
+
+
 def _bits(flags, n: int) -> int:
     return sum(1 << c for c, on in enumerate(np.asarray(flags, dtype=bool).reshape(n).tolist()) if on)
 

@@ -112,11 +112,12 @@ class Dataset:
             e.sim.set_shift(0, nu.interpolate)
             e.sim.set_phase(nu.phase)
             e.sim.supply0 = nu.supply0
-            raw = e.sim.run(ge, {p: np.asarray(v, dtype=float) for p, v in ce.items()}, n_ticks)
+            raw = e.sim.run(ge, {p: np.asarray(v, dtype=float) for p, v in ce.items()}, n_ticks,
+                            supply=self.has["supply"])
             if e.corr is not None:
                 n = raw["n_ticks"]
                 raw = dict(raw, reading=raw["reading"] + e.corr["reading"][:n], angle=raw["angle"] + e.corr["angle"][:n],
-                           supply=raw["supply"] + e.corr["supply"][:n])
+                           supply=None if raw["supply"] is None else raw["supply"] + e.corr["supply"][:n])
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[key] = raw
@@ -130,7 +131,8 @@ class Dataset:
                 cand.apply(tick, vals, ctx)
         rows = np.flatnonzero(e.sim.sample_tick < n)
         idx = e.sim.sample_tick[rows]
-        sig = {"pressure": tick["pressure"][idx], "angle": raw["angle"][idx], "supply": raw["supply"][idx]}
+        sig = {"pressure": tick["pressure"][idx], "angle": raw["angle"][idx],
+               "supply": None if raw["supply"] is None else raw["supply"][idx]}
         ctx["angle_qs"] = lambda: quasi_static_angle(e.sim.plant, raw["reading"][idx])
         ctx["pump"] = e.log.pump[rows]
         for cand, vals in model:

@@ -101,10 +101,10 @@ class Simulator:
         self._coils_u8 = None
 
     def run(self, global_edits: dict | None = None, channel_edits: dict | None = None,
-            n_ticks: int | None = None, substep: float | None = None) -> dict:
+            n_ticks: int | None = None, substep: float | None = None, supply: bool = True) -> dict:
         """Replays ticks [0, n_ticks) with global config edits {path: value} and per-channel overrides {path: [value per
         channel]} (SI units), at plant sub-step substep (s); returns tick-rate arrays: reading (Pa gauge), angle
-        (rad), supply (Pa gauge).
+        (rad), supply (Pa gauge; None when `supply` is false: the supply sensor's reading is not wanted).
         """
         n_ticks = self.n_ticks if n_ticks is None else min(n_ticks, self.n_ticks)
         cfg_new = self._config(global_edits, substep or self.substep)
@@ -124,9 +124,11 @@ class Simulator:
         raw = np.vstack([raw[:1] * 0.0 + 1024.0 * cfg_new.sensor.offset, raw[:-1]])
         reading = self.rules.reading(raw)
         sc = cfg_new.sensor
-        ps = np.concatenate([[0.0], ps[:-1]])
-        supply = self.rules.reading(1024.0 * (sc.offset + sc.gain * ps), ch=None)
-        return {"reading": reading, "angle": angle, "supply": supply, "n_ticks": n_ticks}
+        sup = None
+        if supply:
+            ps = np.concatenate([[0.0], ps[:-1]])
+            sup = self.rules.reading(1024.0 * (sc.offset + sc.gain * ps), ch=None)
+        return {"reading": reading, "angle": angle, "supply": sup, "n_ticks": n_ticks}
 
     # The config with global edits {path: value} at sub-step `substep` (s), kept for the next run with the same ones.
     def _config(self, global_edits: dict | None, substep: float):

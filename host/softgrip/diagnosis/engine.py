@@ -19,6 +19,8 @@ from .verdict import PAIR_GAIN, WEAK_BLOCKS, FLOOR_RATIO, grade, significant, tr
 from .where import breakdown
 
 PAIR_PARTNERS = 5      # the best single effect is paired with each of the next this many significant ones
+PAIR_SCREEN_NFEV = 3   # least-squares evaluations of a pair's screening fit (local, from the singles' values)
+PAIR_REFITS = 2        # pairs refitted in full after the screen, the best screened first
 
 
 @dataclass
@@ -51,10 +53,10 @@ class Diagnosis:
 _DS = None             # the dataset the worker processes inherit (fork)
 
 
-# Runs one fit job (candidates, start values, free_from, phases) on the inherited dataset.
+# Runs one fit job (candidates, start values, free_from, phases[, extra fit keywords]) on the inherited dataset.
 def _fit_job(job) -> Fitted:
-    cands, start, free_from, phases = job
-    return fit(_DS, cands, start, free_from=free_from, phases=phases)
+    cands, start, free_from, phases, *extra = job
+    return fit(_DS, cands, start, free_from=free_from, phases=phases, **(extra[0] if extra else {}))
 
 
 # Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself), the dearest
@@ -64,8 +66,8 @@ def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
     workers = min(workers, len(jobs))
     out = [None] * len(jobs)
     if workers <= 1 or multiprocessing.current_process().daemon or "fork" not in multiprocessing.get_all_start_methods():
-        for i, (c, st, ff, ph) in enumerate(jobs):
-            out[i] = fit(ds, c, st, free_from=ff, phases=ph)
+        for i, job in enumerate(jobs):
+            out[i] = _fit_job_on(ds, job)
             tick and tick(i + 1, len(jobs))
         return out
     n_active = int(ds.active.sum())
@@ -79,6 +81,11 @@ def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
     finally:
         _DS = None
     return out
+
+
+def _fit_job_on(ds: Dataset, job) -> Fitted:
+    cands, start, free_from, phases, *extra = job
+    return fit(ds, cands, start, free_from=free_from, phases=phases, **(extra[0] if extra else {}))
 
 
 def _indexed_job(item):
@@ -178,12 +185,23 @@ def diagnose(logs, holdout=None, config: PlantConfig | None = None, fit_seconds:
 
 # Pairs fitted jointly from the singles' values, best first: the best significant single effect with each of the
 # next PAIR_PARTNERS, and the second with the third (the best single may be a compromise between two effects).
+# Every pair is screened by a short local fit from the singles' values (the phases of its retiming member, if
+# any); the PAIR_REFITS best screened are then fitted in full (start points, phase refits) and returned.
 def _pairs(ds: Dataset, singles: list, workers: int, say) -> list:
     pool = [f for f in singles if f.vs_base[0]][:PAIR_PARTNERS + 1]
     combos = [(pool[0], b) for b in pool[1:]] + ([(pool[1], pool[2])] if len(pool) > 2 else [])
-    jobs = [(a.candidates + b.candidates, a.values + b.values, 0, a.phases) for a, b in combos]
-    if not jobs:
+    if not combos:
         return []
-    say(f"fitting {len(jobs)} pairs of effects")
-    out = _fit_all(ds, jobs, workers, lambda n, tot: say(f"  pair {n}/{tot}"))
+    starts = [(a.candidates + b.candidates, a.values + b.values, 0, _retimed(a, b).phases) for a, b in combos]
+    say(f"screening {len(starts)} pairs of effects")
+    screen = _fit_all(ds, [j + ({"max_nfev": PAIR_SCREEN_NFEV, "local": True},) for j in starts], workers,
+                      lambda n, tot: say(f"  pair {n}/{tot}"))
+    best = sorted(range(len(starts)), key=lambda i: screen[i].score)[:PAIR_REFITS]
+    say(f"fitting the best {len(best)} pairs in full")
+    out = _fit_all(ds, [starts[i] for i in best], workers, lambda n, tot: say(f"  pair {n}/{tot}"))
     return sorted(out, key=lambda f: f.score)
+
+
+# The member of a pair whose fit moved the PWM phases (a retiming candidate), else the first.
+def _retimed(a: Fitted, b: Fitted) -> Fitted:
+    return b if any(c.retime for c in b.candidates) and not any(c.retime for c in a.candidates) else a

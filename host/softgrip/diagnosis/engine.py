@@ -53,10 +53,9 @@ class Diagnosis:
 _DS = None             # the dataset the worker processes inherit (fork)
 
 
-# Runs one fit job (candidates, start values, free_from, phases[, extra fit keywords]) on the inherited dataset.
+# Runs one fit job on the inherited dataset.
 def _fit_job(job) -> Fitted:
-    cands, start, free_from, phases, *extra = job
-    return fit(_DS, cands, start, free_from=free_from, phases=phases, **(extra[0] if extra else {}))
+    return _fit_job_on(_DS, job)
 
 
 # Fits jobs, in `workers` forked processes when that helps (never inside a daemonic worker itself), the dearest
@@ -83,6 +82,7 @@ def _fit_all(ds: Dataset, jobs: list, workers: int, tick=None) -> list:
     return out
 
 
+# Runs one fit job (candidates, start values, free_from, phases[, extra fit keywords]) on the dataset ds.
 def _fit_job_on(ds: Dataset, job) -> Fitted:
     cands, start, free_from, phases, *extra = job
     return fit(ds, cands, start, free_from=free_from, phases=phases, **(extra[0] if extra else {}))
